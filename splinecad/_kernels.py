@@ -1,0 +1,271 @@
+"""Compiled evaluation kernels (numba), private.
+
+Two paths, both exact to rounding:
+
+* ``deboor_*``: per parameter, find the span, build the basis functions and
+  their derivatives by The NURBS Book A2.2/A2.3, and combine the ``degree + 1``
+  active control points.  Works for any degree.
+* ``horner_*``: each non-empty span is converted once into a polynomial in the
+  local variable ``s = (u - u_i) / h_i`` on [0, 1]; evaluation is then a
+  Horner loop.  Used for low degrees, where the power basis on [0, 1] loses
+  nothing measurable (its coefficients stay within a small factor of the
+  control polygon's size).
+
+Spans are searched with a hint (the previous parameter's span), so sorted
+parameters cost O(1) each and unsorted ones O(log n).  Kernels compile lazily
+on first use and are cached on disk.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+_OPTS = dict(cache=True, nogil=True, fastmath=False, error_model="numpy")
+
+
+@nb.njit(**_OPTS)
+def _span_search(bp, u, hint, left):
+    """Index i in [0, len(bp) - 2] of the interval of strictly increasing ``bp``
+    holding u: bp[i] <= u < bp[i+1] (left=False) or bp[i] < u <= bp[i+1]
+    (left=True); ends are clipped to the first/last interval."""
+    last = bp.shape[0] - 2
+    if left:
+        if bp[hint] < u <= bp[hint + 1]:
+            return hint
+        if u <= bp[1]:
+            return 0
+        if u > bp[last]:
+            return last
+        lo, hi = 1, last
+        # find smallest i with u <= bp[i+1]
+        while lo < hi:
+            mid = (lo + hi) >> 1
+            if u <= bp[mid + 1]:
+                hi = mid
+            else:
+                lo = mid + 1
+        return lo
+    if bp[hint] <= u < bp[hint + 1]:
+        return hint
+    if u < bp[1]:
+        return 0
+    if u >= bp[last]:
+        return last
+    lo, hi = 1, last - 1
+    # find largest i with bp[i] <= u
+    while lo < hi:
+        mid = (lo + hi + 1) >> 1
+        if bp[mid] <= u:
+            lo = mid
+        else:
+            hi = mid - 1
+    return lo
+
+
+@nb.njit(**_OPTS)
+def _ders_basis(knots, p, span, u, nd, ndu, a, left, right, ders):
+    """A2.3 for one parameter into ders[0..nd, 0..p] (nd <= p)."""
+    ndu[0, 0] = 1.0
+    for j in range(1, p + 1):
+        left[j] = u - knots[span + 1 - j]
+        right[j] = knots[span + j] - u
+        saved = 0.0
+        for r in range(j):
+            ndu[j, r] = right[r + 1] + left[j - r]
+            temp = ndu[r, j - 1] / ndu[j, r]
+            ndu[r, j] = saved + right[r + 1] * temp
+            saved = left[j - r] * temp
+        ndu[j, j] = saved
+    for j in range(p + 1):
+        ders[0, j] = ndu[j, p]
+    for r in range(p + 1):
+        s1 = 0
+        s2 = 1
+        a[0, 0] = 1.0
+        for k in range(1, nd + 1):
+            d = 0.0
+            rk = r - k
+            pk = p - k
+            if r >= k:
+                a[s2, 0] = a[s1, 0] / ndu[pk + 1, rk]
+                d = a[s2, 0] * ndu[rk, pk]
+            j1 = 1 if rk >= -1 else -rk
+            j2 = k - 1 if r - 1 <= pk else p - r
+            for j in range(j1, j2 + 1):
+                a[s2, j] = (a[s1, j] - a[s1, j - 1]) / ndu[pk + 1, rk + j]
+                d += a[s2, j] * ndu[rk + j, pk]
+            if r <= pk:
+                a[s2, k] = -a[s1, k - 1] / ndu[pk + 1, r]
+                d += a[s2, k] * ndu[r, pk]
+            ders[k, r] = d
+            tmp = s1
+            s1 = s2
+            s2 = tmp
+    fac = float(p)
+    for k in range(1, nd + 1):
+        for j in range(p + 1):
+            ders[k, j] *= fac
+        fac *= p - k
+
+
+@nb.njit(**_OPTS)
+def _basis0(knots, p, span, u, left, right, nvals):
+    """A2.2 for one parameter into nvals[0..p]."""
+    nvals[0] = 1.0
+    for j in range(1, p + 1):
+        left[j] = u - knots[span + 1 - j]
+        right[j] = knots[span + j] - u
+        saved = 0.0
+        for r in range(j):
+            temp = nvals[r] / (right[r + 1] + left[j - r])
+            nvals[r] = saved + right[r + 1] * temp
+            saved = left[j - r] * temp
+        nvals[j] = saved
+
+
+@nb.njit(**_OPTS)
+def _deboor_chunk(knots, bp, bpidx, ctrl, p, u, nd, left_side, out, start, stop):
+    """General kernel on u[start:stop] -> out[j, 0..nd, :] (homogeneous if ctrl has w)."""
+    dim = ctrl.shape[1]
+    ndp = min(nd, p)
+    ndu = np.empty((p + 1, p + 1))
+    a = np.empty((2, p + 1))
+    lft = np.empty(p + 1)
+    rgt = np.empty(p + 1)
+    ders = np.zeros((ndp + 1, p + 1))
+    hint = 0
+    for j in range(start, stop):
+        x = u[j]
+        hint = _span_search(bp, x, hint, left_side)
+        span = bpidx[hint]
+        if ndp == 0:
+            _basis0(knots, p, span, x, lft, rgt, ders[0])
+        else:
+            _ders_basis(knots, p, span, x, ndp, ndu, a, lft, rgt, ders)
+        for k in range(nd + 1):
+            for c in range(dim):
+                out[j, k, c] = 0.0
+        for k in range(ndp + 1):
+            for r in range(p + 1):
+                b = ders[k, r]
+                row = span - p + r
+                for c in range(dim):
+                    out[j, k, c] += b * ctrl[row, c]
+
+
+@nb.njit(**_OPTS)
+def _horner_chunk(bp, invh, coef, u, nd, left_side, out, start, stop):
+    """Power-basis kernel: coef[i, k, c] is the s^k coefficient of span i."""
+    p = coef.shape[1] - 1
+    dim = coef.shape[2]
+    hint = 0
+    for j in range(start, stop):
+        x = u[j]
+        hint = _span_search(bp, x, hint, left_side)
+        ih = invh[hint]
+        s = (x - bp[hint]) * ih
+        if nd == 0:
+            for c in range(dim):
+                acc = coef[hint, p, c]
+                for k in range(p - 1, -1, -1):
+                    acc = acc * s + coef[hint, k, c]
+                out[j, 0, c] = acc
+        else:
+            # derivatives by repeated synthetic division (Horner's scheme)
+            for c in range(dim):
+                for k in range(nd + 1):
+                    out[j, k, c] = 0.0
+                for k in range(p, -1, -1):
+                    kmax = min(nd, p - k)
+                    for q in range(kmax, 0, -1):
+                        out[j, q, c] = out[j, q, c] * s + out[j, q - 1, c]
+                    out[j, 0, c] = out[j, 0, c] * s + coef[hint, k, c]
+                fac = 1.0
+                scale = 1.0
+                for q in range(1, nd + 1):
+                    fac *= q
+                    scale *= ih
+                    out[j, q, c] *= fac * scale
+
+
+@nb.njit(parallel=True, **_OPTS)
+def _deboor_parallel(knots, bp, bpidx, ctrl, p, u, nd, left_side, out, nchunks):
+    m = u.shape[0]
+    size = (m + nchunks - 1) // nchunks
+    for ci in nb.prange(nchunks):
+        start = ci * size
+        stop = min(m, start + size)
+        if start < stop:
+            _deboor_chunk(knots, bp, bpidx, ctrl, p, u, nd, left_side, out, start, stop)
+
+
+@nb.njit(parallel=True, **_OPTS)
+def _horner_parallel(bp, invh, coef, u, nd, left_side, out, nchunks):
+    m = u.shape[0]
+    size = (m + nchunks - 1) // nchunks
+    for ci in nb.prange(nchunks):
+        start = ci * size
+        stop = min(m, start + size)
+        if start < stop:
+            _horner_chunk(bp, invh, coef, u, nd, left_side, out, start, stop)
+
+
+@nb.njit(**_OPTS)
+def _rational_divide(out, dim, nd, binom):
+    """In place: out[j, k, :dim] homogeneous derivatives -> Cartesian (A4.2)."""
+    m = out.shape[0]
+    for j in range(m):
+        w0 = out[j, 0, dim]
+        for k in range(nd + 1):
+            for c in range(dim):
+                v = out[j, k, c]
+                for i in range(1, k + 1):
+                    v -= binom[k, i] * out[j, i, dim] * out[j, k - i, c]
+                out[j, k, c] = v / w0
+
+
+PARALLEL_THRESHOLD = 20000
+
+
+def evaluate(knots, bp, bpidx, ctrl, degree, u, nd, left_side, coef=None, invh=None):
+    """Evaluate into a new (m, nd + 1, ctrl.shape[1]) array."""
+    m = u.shape[0]
+    out = np.empty((m, nd + 1, ctrl.shape[1]))
+    if m == 0:
+        return out
+    if m >= PARALLEL_THRESHOLD:
+        nchunks = max(2, 4 * nb.get_num_threads())
+        if coef is not None:
+            _horner_parallel(bp, invh, coef, u, nd, left_side, out, nchunks)
+        else:
+            _deboor_parallel(knots, bp, bpidx, ctrl, degree, u, nd, left_side, out, nchunks)
+    elif coef is not None:
+        _horner_chunk(bp, invh, coef, u, nd, left_side, out, 0, m)
+    else:
+        _deboor_chunk(knots, bp, bpidx, ctrl, degree, u, nd, left_side, out, 0, m)
+    return out
+
+
+def span_polynomials(knots, bp, bpidx, ctrl, degree):
+    """Per-span power coefficients: coef[i, k] = h_i^k / k! * C^(k)(bp[i]+)."""
+    p = degree
+    n_sp = bp.shape[0] - 1
+    out = np.empty((n_sp, p + 1, ctrl.shape[1]))
+    _deboor_chunk(knots, bp, np.asarray(bpidx), ctrl, p, np.ascontiguousarray(bp[:-1]), p,
+                  False, out, 0, n_sp)
+    h = np.diff(bp)
+    fac = 1.0
+    hk = np.ones_like(h)
+    for k in range(1, p + 1):
+        fac *= k
+        hk = hk * h
+        out[:, k, :] *= (hk / fac)[:, None]
+    return out
+
+
+def rational_divide(out, dim, nd):
+    from math import comb
+
+    binom = np.array([[comb(k, i) for i in range(nd + 1)] for k in range(nd + 1)], dtype=np.float64)
+    _rational_divide(out, dim, nd, binom)

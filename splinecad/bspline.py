@@ -1,0 +1,868 @@
+"""BSplineCurve: an immutable B-spline or NURBS curve of any degree and dimension.
+
+The curve is ``C(u) = sum_i N_{i,p}(u) P_i`` (the seed's B-spline curve, with
+the degree p = order - 1), or with weights
+``C(u) = sum_i N_{i,p}(u) w_i P_i / sum_i N_{i,p}(u) w_i``.
+
+Shape rule: ``curve(t)`` returns ``t.shape + (dim,)``;
+``curve.derivatives(t, n)`` returns ``t.shape + (n + 1, dim)``.
+
+Examples
+--------
+>>> import numpy as np
+>>> from splinecad import BSplineCurve, knots
+>>> c = BSplineCurve([[0, 0], [1, 2], [3, 2], [4, 0]], knots.clamped_uniform(4, 3), 3)
+>>> c(0.5)
+array([2. , 1.5])
+>>> c([0.0, 1.0]).shape
+(2, 2)
+>>> c.derivatives(0.0, 1)
+array([[0., 0.],
+       [3., 6.]])
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _ops
+from . import knots as _knots
+from ._inputs import as_count, as_degree, as_float_array, check_finite, fmt, readonly
+from .errors import (
+    DegreeError,
+    DimensionError,
+    DomainError,
+    KnotVectorError,
+    NonFiniteError,
+    RationalError,
+    SplineError,
+    WeightsError,
+)
+
+__all__ = ["BSplineCurve"]
+
+FloatArray = NDArray[np.float64]
+Side = Literal["right", "left"]
+
+#: Degrees up to this use the per-span power-basis (Horner) kernel.
+HORNER_MAX_DEGREE = 5
+
+
+def _as_control_points(control_points: ArrayLike) -> FloatArray:
+    ctrl = as_float_array(control_points, "control_points", finite=False)
+    if ctrl.ndim != 2:
+        raise DimensionError(
+            "control_points must have shape (n, dim), e.g. [[x0, y0], [x1, y1], ...];"
+            f" got shape {ctrl.shape}"
+        )
+    if ctrl.shape[1] < 1:
+        raise DimensionError(f"control_points must have dim >= 1, got shape {ctrl.shape}")
+    check_finite(ctrl, "control_points")
+    return ctrl
+
+
+def _as_weights(weights: ArrayLike, n: int) -> FloatArray:
+    w = as_float_array(weights, "weights", finite=False)
+    if w.ndim != 1 or w.size != n:
+        raise WeightsError(
+            f"weights must have shape ({n},), one per control point; got shape {w.shape}"
+        )
+    check_finite(w, "weights")
+    if (w <= 0).any():
+        i = int(np.argmax(w <= 0))
+        raise WeightsError(f"weights must be positive; weights[{i}] = {fmt(w[i])}")
+    return w
+
+
+class BSplineCurve:
+    """An immutable B-spline (or NURBS) curve.
+
+    Parameters
+    ----------
+    control_points : (n, dim) array_like
+        The control polygon; any dimension >= 1.
+    knots : (n + degree + 1,) array_like
+        The flat, non-decreasing knot vector; a knot may repeat up to
+        ``degree + 1`` times.  The domain is ``(knots[degree], knots[n])``.
+    degree : int
+        Polynomial degree p >= 1 (the seed's order d is ``degree + 1``).
+    weights : (n,) array_like, optional
+        Positive weights; makes the curve a NURBS curve.
+
+    Raises
+    ------
+    splinecad.errors.SplineError
+        A specific subclass for each kind of bad input (see :mod:`splinecad.errors`).
+
+    Notes
+    -----
+    Arrays are copied in and exposed read-only; operations return new curves.
+    Evaluation at an interior knot gives the right-hand limit (``side="left"``
+    gives the left one); at the end of the domain the left limit is used.
+
+    Examples
+    --------
+    >>> c = BSplineCurve([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]], [0, 0, 0, 1, 1, 1], 2,
+    ...                  weights=[1.0, 2.0, 1.0])
+    >>> c.is_rational, c.order, c.domain
+    (True, 3, (0.0, 1.0))
+    """
+
+    __slots__ = ("_ctrl", "_knots", "_degree", "_weights", "_hom", "_periodic",
+                 "_period_knots", "_n_cyclic", "_cache", "__weakref__")
+
+    # -- construction -------------------------------------------------------------------
+    def __init__(self, control_points: ArrayLike, knots: ArrayLike, degree: int, *,
+                 weights: ArrayLike | None = None) -> None:
+        p = as_degree(degree)
+        ctrl = _as_control_points(control_points)
+        n = ctrl.shape[0]
+        if n < p + 1:
+            raise DimensionError(
+                f"a curve of degree {p} needs at least degree + 1 = {p + 1} control points,"
+                f" got {n}"
+            )
+        k = as_float_array(knots, "knots", finite=False)
+        if k.ndim != 1:
+            raise KnotVectorError(f"knots must be a flat 1-D vector, got shape {k.shape}")
+        check_finite(k, "knots")
+        _knots.validate(k, p, n)
+        w = None if weights is None else _as_weights(weights, n)
+        self._init(ctrl, k, p, w)
+
+    def _init(self, ctrl: FloatArray, knots: FloatArray, degree: int,
+              weights: FloatArray | None, period_knots: FloatArray | None = None,
+              n_cyclic: int = 0) -> None:
+        set_ = object.__setattr__
+        set_(self, "_ctrl", readonly(ctrl))
+        set_(self, "_knots", readonly(knots))
+        set_(self, "_degree", degree)
+        set_(self, "_weights", None if weights is None else readonly(weights))
+        hom = ctrl if weights is None else np.hstack([ctrl * weights[:, None], weights[:, None]])
+        set_(self, "_hom", np.ascontiguousarray(hom))
+        set_(self, "_periodic", period_knots is not None)
+        set_(self, "_period_knots", None if period_knots is None else readonly(period_knots))
+        set_(self, "_n_cyclic", n_cyclic)
+        set_(self, "_cache", {})
+
+    @classmethod
+    def _fast(cls, ctrl: FloatArray, knots: FloatArray, degree: int,
+              weights: FloatArray | None = None) -> BSplineCurve:
+        """Construct from already-valid arrays (private fast path)."""
+        obj = cls.__new__(cls)
+        obj._init(np.array(ctrl, dtype=np.float64), np.array(knots, dtype=np.float64),
+                  degree, None if weights is None else np.array(weights, dtype=np.float64))
+        return obj
+
+    @classmethod
+    def _from_homogeneous(cls, hom: FloatArray, knots: FloatArray, degree: int,
+                          rational: bool) -> BSplineCurve:
+        if not rational:
+            return cls._fast(hom, knots, degree)
+        w = hom[:, -1]
+        return cls._fast(hom[:, :-1] / w[:, None], knots, degree, w)
+
+    @classmethod
+    def closed(cls, control_points: ArrayLike, degree: int, *, knots: ArrayLike | None = None,
+               weights: ArrayLike | None = None) -> BSplineCurve:
+        """The seed's closed B-spline: control points and knots extended periodically.
+
+        Parameters
+        ----------
+        control_points : (n, dim) array_like
+            The n distinct control points; ``P[n] = P[0]`` is implied, do not
+            repeat the first point.
+        degree : int
+        knots : (n + m,) array_like, optional
+            One period of knots, from the seam to the seam:
+            ``knots[-1] - knots[0]`` is the period and ``m`` is the seam's
+            multiplicity (the first and last knot values repeat ``m`` times,
+            ``m <= degree``).  Default: uniform ``0, 1, ..., n``.
+        weights : (n,) array_like, optional
+
+        Notes
+        -----
+        The curve's ``control_points`` and ``knots`` attributes hold the
+        extended (unwrapped) arrays, ``n + degree`` points and
+        ``n + 2 degree + 1`` knots, so that ``domain`` is one period;
+        ``periodic_control_points`` and ``periodic_knots`` hold what was given.
+        Parameters wrap by the period.  The pairing of control points and knots
+        is OpenCASCADE's (``Geom_BSplineCurve`` with ``Periodic=True``).
+
+        Examples
+        --------
+        >>> sq = BSplineCurve.closed([[1, 0], [0, 1], [-1, 0], [0, -1]], 2)
+        >>> sq.is_periodic, sq.domain, sq.period
+        (True, (0.0, 4.0), 4.0)
+        >>> bool(np.allclose(sq(0.5), sq(4.5)))
+        True
+        """
+        p = as_degree(degree)
+        ctrl = _as_control_points(control_points)
+        n = ctrl.shape[0]
+        if n < p + 1:
+            raise DimensionError(
+                f"a closed curve of degree {p} needs at least degree + 1 = {p + 1} distinct"
+                f" control points, got {n}"
+            )
+        if knots is None:
+            tau = np.arange(n + 1, dtype=np.float64)
+        else:
+            tau = as_float_array(knots, "knots", finite=False)
+            if tau.ndim != 1:
+                raise KnotVectorError(f"knots must be a flat 1-D vector, got shape {tau.shape}")
+            check_finite(tau, "knots")
+            _knots.validate_periodic(tau, p, n)
+        w = None if weights is None else _as_weights(weights, n)
+        return cls._closed_fast(ctrl, tau, p, w)
+
+    @classmethod
+    def _closed_fast(cls, ctrl: FloatArray, tau: FloatArray, p: int,
+                     w: FloatArray | None) -> BSplineCurve:
+        n = ctrl.shape[0]
+        ext = _knots.periodic_extension(tau, p, n)
+        idx = np.arange(n + p) % n
+        obj = cls.__new__(cls)
+        obj._init(np.array(ctrl[idx]), ext, p, None if w is None else np.array(w[idx]),
+                  period_knots=np.array(tau), n_cyclic=n)
+        return obj
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"BSplineCurve is immutable; cannot set {name!r}")
+
+    def __delattr__(self, name: str) -> None:
+        raise AttributeError(f"BSplineCurve is immutable; cannot delete {name!r}")
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        if self._periodic:
+            return (_rebuild_closed, (self.periodic_control_points, self._degree,
+                                      self._period_knots, self.periodic_weights))
+        return (_rebuild, (self._ctrl, self._knots, self._degree, self._weights))
+
+    # -- attributes ---------------------------------------------------------------------
+    @property
+    def control_points(self) -> FloatArray:
+        """(n, dim) read-only control points (extended ones for a closed curve)."""
+        return self._ctrl
+
+    @property
+    def knots(self) -> FloatArray:
+        """The flat, read-only knot vector of length ``n + degree + 1``."""
+        return self._knots
+
+    @property
+    def degree(self) -> int:
+        """Polynomial degree p."""
+        return self._degree
+
+    @property
+    def order(self) -> int:
+        """The seed's order d = degree + 1."""
+        return self._degree + 1
+
+    @property
+    def weights(self) -> FloatArray | None:
+        """(n,) read-only weights, or None for a non-rational curve."""
+        return self._weights
+
+    @property
+    def dim(self) -> int:
+        """Dimension of the control points."""
+        return int(self._ctrl.shape[1])
+
+    @property
+    def n_control(self) -> int:
+        """Number of control points n (of the extended array for a closed curve)."""
+        return int(self._ctrl.shape[0])
+
+    @property
+    def domain(self) -> tuple[float, float]:
+        """``(knots[degree], knots[n])``."""
+        return float(self._knots[self._degree]), float(self._knots[self.n_control])
+
+    @property
+    def is_rational(self) -> bool:
+        return self._weights is not None
+
+    @property
+    def is_periodic(self) -> bool:
+        return self._periodic
+
+    @property
+    def period(self) -> float | None:
+        """The period of a closed curve, None otherwise."""
+        if not self._periodic:
+            return None
+        a, b = self.domain
+        return b - a
+
+    @property
+    def periodic_control_points(self) -> FloatArray:
+        """The distinct control points of a closed curve (all of them otherwise)."""
+        return self._ctrl[: self._n_cyclic] if self._periodic else self._ctrl
+
+    @property
+    def periodic_weights(self) -> FloatArray | None:
+        if self._weights is None:
+            return None
+        return self._weights[: self._n_cyclic] if self._periodic else self._weights
+
+    @property
+    def periodic_knots(self) -> FloatArray | None:
+        """One period of knots of a closed curve, as given to :meth:`closed`."""
+        return self._period_knots
+
+    @property
+    def is_clamped(self) -> bool:
+        """True when the first and the last ``degree + 1`` knots are equal (never for closed curves)."""
+        if self._periodic:
+            return False
+        p = self._degree
+        k = self._knots
+        return bool(k[0] == k[p] and k[-1] == k[-p - 1])
+
+    @property
+    def size(self) -> float:
+        """Diagonal of the control polygon's bounding box: the scale for tolerances."""
+        c = self._ctrl
+        return float(np.linalg.norm(c.max(axis=0) - c.min(axis=0)))
+
+    def __repr__(self) -> str:
+        kind = "closed " if self._periodic else ""
+        rat = "rational " if self.is_rational else ""
+        a, b = self.domain
+        return (f"<{kind}{rat}BSplineCurve degree={self._degree} n={self.n_control}"
+                f" dim={self.dim} domain=[{a:g}, {b:g}]>")
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, BSplineCurve):
+            return NotImplemented
+        same_w = (self._weights is None and other._weights is None) or (
+            self._weights is not None and other._weights is not None
+            and np.array_equal(self._weights, other._weights))
+        return (self._degree == other._degree and self._periodic == other._periodic
+                and np.array_equal(self._knots, other._knots)
+                and np.array_equal(self._ctrl, other._ctrl) and same_w)
+
+    def __hash__(self) -> int:
+        w = b"" if self._weights is None else self._weights.tobytes()
+        return hash((self._degree, self._periodic, self._knots.tobytes(),
+                     self._ctrl.tobytes(), w))
+
+    # -- evaluation ---------------------------------------------------------------------
+    def _eval_data(self) -> dict[str, Any]:
+        cache = self._cache
+        if "bp" not in cache:
+            p = self._degree
+            n = self.n_control
+            k = self._knots
+            dom = k[p: n + 1]
+            starts = np.flatnonzero(np.diff(dom) > 0)  # non-empty spans
+            bp = np.ascontiguousarray(np.concatenate([dom[starts], dom[-1:]]))
+            cache["bp"] = bp
+            cache["bpidx"] = np.ascontiguousarray((starts + p).astype(np.int64))
+        if "coef" not in cache and self._degree <= HORNER_MAX_DEGREE:
+            from . import _kernels
+
+            cache["coef"] = _kernels.span_polynomials(self._knots, cache["bp"], cache["bpidx"],
+                                                      self._hom, self._degree)
+            cache["invh"] = 1.0 / np.diff(cache["bp"])
+        return cache
+
+    def _prepare_parameters(self, t: ArrayLike, side: Side,
+                            extrapolate: bool) -> tuple[FloatArray, tuple[int, ...]]:
+        u = as_float_array(t, "t", finite=False, copy=False)
+        shape = u.shape
+        flat = np.ascontiguousarray(u.reshape(-1))
+        if flat.size == 0:
+            return flat, shape
+        lo = flat.min()
+        hi = flat.max()
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            check_finite(u, "t")
+        a, b = self.domain
+        if self._periodic:
+            if lo < a or hi > b or (side == "left" and lo <= a):
+                flat = self._wrap(flat, side)
+        elif not extrapolate and (lo < a or hi > b):
+            bad = lo if lo < a else hi
+            raise DomainError(
+                f"t = {fmt(bad)} lies outside the domain [{fmt(a)}, {fmt(b)}];"
+                " pass extrapolate=True to evaluate the end pieces beyond it"
+            )
+        return flat, shape
+
+    def _wrap(self, u: FloatArray, side: Side) -> FloatArray:
+        a, b = self.domain
+        period = b - a
+        if side == "right":
+            w = a + np.mod(u - a, period)
+            w[w >= b] = a
+        else:
+            w = b - np.mod(b - u, period)
+            w[w <= a] = b
+        return w
+
+    def _evaluate(self, u: FloatArray, nd: int, side: Side) -> FloatArray:
+        from . import _kernels
+
+        data = self._eval_data()
+        out = _kernels.evaluate(self._knots, data["bp"], data["bpidx"], self._hom,
+                                self._degree, u, nd, side == "left",
+                                data.get("coef"), data.get("invh"))
+        if self._weights is not None:
+            _kernels.rational_divide(out, self.dim, nd)
+            out = out[:, :, : self.dim]
+        return out
+
+    def _evaluate_homogeneous(self, u: FloatArray, side: Side) -> FloatArray:
+        """Points in homogeneous form (P w, w) for rational curves, (m, dim [+ 1])."""
+        from . import _kernels
+
+        if self._periodic:
+            u = self._wrap(np.asarray(u, dtype=np.float64), side)
+        data = self._eval_data()
+        out = _kernels.evaluate(self._knots, data["bp"], data["bpidx"], self._hom,
+                                self._degree, np.ascontiguousarray(u, dtype=np.float64), 0,
+                                side == "left", data.get("coef"), data.get("invh"))
+        return out[:, 0, :]
+
+    def __call__(self, t: ArrayLike, *, extrapolate: bool = False) -> FloatArray:
+        """Evaluate the curve; see :meth:`evaluate`."""
+        return self.evaluate(t, extrapolate=extrapolate)
+
+    def evaluate(self, t: ArrayLike, *, extrapolate: bool = False) -> FloatArray:
+        """Points on the curve, shape ``t.shape + (dim,)``.
+
+        Parameters
+        ----------
+        t : array_like
+            Parameters of any shape, within the domain (closed curves wrap).
+        extrapolate : bool
+            Evaluate the end polynomial pieces beyond the domain instead of
+            raising :class:`~splinecad.errors.DomainError`.
+
+        Examples
+        --------
+        >>> from splinecad import knots
+        >>> line = BSplineCurve([[0.0], [2.0]], knots.clamped_uniform(2, 1), 1)
+        >>> line(np.array([[0.25, 0.5]]))
+        array([[[0.5],
+                [1. ]]])
+        """
+        u, shape = self._prepare_parameters(t, "right", extrapolate)
+        out = self._evaluate(u, 0, "right")
+        return out[:, 0, :].reshape(shape + (self.dim,))
+
+    def derivatives(self, t: ArrayLike, n: int = 1, *, side: Side = "right",
+                    extrapolate: bool = False) -> FloatArray:
+        """Derivatives of orders 0..n, shape ``t.shape + (n + 1, dim)``.
+
+        Parameters
+        ----------
+        t : array_like
+        n : int
+            Highest order; any n >= 0 (orders above the degree of a
+            non-rational curve are zero).
+        side : {"right", "left"}
+            Which limit to take at a knot.  At the start of the domain the
+            right limit and at the end the left limit is always used.
+        extrapolate : bool
+            As in :meth:`evaluate`.
+
+        Examples
+        --------
+        >>> from splinecad import knots
+        >>> c = BSplineCurve([[0.0], [0.0], [1.0]], [0, 0, 0, 1, 2, 2, 2], 2)
+        >>> c.derivatives(1.0, 2)[:, 0]
+        array([0.25, 0.5 , 0.5 ])
+        >>> c.derivatives(1.0, 2, side="left")[:, 0]
+        array([0.25, 0.5 , 0.5 ])
+        """
+        n = as_count(n, "n")
+        if side not in ("right", "left"):
+            raise SplineError(f"side must be 'right' or 'left', got {side!r}")
+        u, shape = self._prepare_parameters(t, side, extrapolate)
+        out = self._evaluate(u, n, side)
+        return out.reshape(shape + (n + 1, self.dim))
+
+    # -- operations -----------------------------------------------------------------------
+    def _check_inside(self, u: float, name: str = "u") -> float:
+        try:
+            x = float(u)
+        except (TypeError, ValueError):
+            raise SplineError(f"{name} must be a number, got {u!r}") from None
+        if not math.isfinite(x):
+            raise NonFiniteError(f"{name} must be finite, got {x!r}")
+        a, b = self.domain
+        if self._periodic:
+            x = float(self._wrap(np.array([x]), "right")[0])
+        elif not a <= x <= b:
+            raise DomainError(f"{name} = {fmt(x)} lies outside the domain [{fmt(a)}, {fmt(b)}]")
+        return x
+
+    def insert_knot(self, u: float, times: int = 1) -> BSplineCurve:
+        """Insert the knot ``u`` ``times`` times (Boehm; The NURBS Book A5.1).
+
+        The geometry is unchanged.  The resulting multiplicity may reach
+        ``degree + 1`` (``degree`` for a closed curve).
+
+        Examples
+        --------
+        >>> from splinecad import knots
+        >>> c = BSplineCurve([[0, 0], [1, 1], [2, 0]], knots.clamped_uniform(3, 2), 2)
+        >>> c.insert_knot(0.5).knots
+        array([0. , 0. , 0. , 0.5, 1. , 1. , 1. ])
+        """
+        times = as_count(times, "times", minimum=0)
+        x = self._check_inside(u)
+        p = self._degree
+        current = int(np.count_nonzero(self._knots == x))
+        if self._periodic:
+            tau = self._period_knots
+            assert tau is not None
+            if x == tau[0]:
+                current = int(np.count_nonzero(tau == x))
+            limit = p
+        else:
+            limit = p + 1
+        if current + times > limit:
+            raise KnotVectorError(
+                f"inserting u = {fmt(x)} {times} time(s) would give multiplicity"
+                f" {current + times}, more than {'degree' if self._periodic else 'degree + 1'}"
+                f" = {limit}"
+            )
+        if times == 0:
+            return self
+        if self._periodic:
+            return self._periodic_insert(x, times)
+        hom, k = _ops.insert_knot(self._hom, self._knots, p, x, times)
+        return BSplineCurve._from_homogeneous(hom, k, p, self.is_rational)
+
+    def _periodic_insert(self, x: float, times: int) -> BSplineCurve:
+        p = self._degree
+        n = self._n_cyclic
+        hom = self._hom[:n]
+        tau = np.array(self._period_knots)
+        for _ in range(times):
+            ext = _knots.periodic_extension(tau, p, n)
+            hom = _ops.periodic_insert_once(hom, ext, p, n, x)
+            tau = np.sort(np.append(tau, x))
+            if x == tau[0]:
+                tau = np.append(tau, tau[-1])
+            n += 1
+        if self.is_rational:
+            w = hom[:, -1]
+            return BSplineCurve._closed_fast(hom[:, :-1] / w[:, None], tau, p, w)
+        return BSplineCurve._closed_fast(hom, tau, p, None)
+
+    def refine(self, new_knots: ArrayLike) -> BSplineCurve:
+        """Insert every value of ``new_knots`` (repeats insert repeatedly).
+
+        Examples
+        --------
+        >>> from splinecad import knots
+        >>> c = BSplineCurve([[0, 0], [1, 1], [2, 0]], knots.clamped_uniform(3, 2), 2)
+        >>> c.refine([0.25, 0.75]).n_control
+        5
+        """
+        extra = as_float_array(new_knots, "new_knots").ravel()
+        values, counts = np.unique(extra, return_counts=True)
+        curve = self
+        for v, c in zip(values, counts):
+            curve = curve.insert_knot(float(v), int(c))
+        return curve
+
+    def elevate_degree(self, times: int = 1) -> BSplineCurve:
+        """Raise the degree by ``times``, keeping the geometry (and continuity).
+
+        Each distinct knot's multiplicity grows by ``times``.  The new control
+        points solve the collocation system at the new Greville abscissae
+        (Schoenberg–Whitney guarantees it is non-singular), which the exactly
+        representable curve satisfies to rounding.  Unclamped non-periodic
+        curves are clamped first.
+
+        Examples
+        --------
+        >>> from splinecad import knots
+        >>> c = BSplineCurve([[0, 0], [1, 1], [2, 0]], knots.clamped_uniform(3, 2), 2)
+        >>> e = c.elevate_degree()
+        >>> e.degree, e.n_control
+        (3, 4)
+        >>> bool(np.allclose(e(0.3), c(0.3)))
+        True
+        """
+        times = as_count(times, "times", minimum=0)
+        if times == 0:
+            return self
+        base = self if (self._periodic or self.is_clamped) else self.clamped()
+        q = base._degree + times
+        if self._periodic:
+            tau = base._period_knots
+            assert tau is not None
+            d, m = _knots.multiplicities(tau)
+            tau2 = np.repeat(d, m + times)
+            n2 = tau2.size - int(m[0] + times)
+            ext2 = _knots.periodic_extension(tau2, q, n2)
+            new_hom = _collocate(base, ext2, q, n2)
+            if self.is_rational:
+                w = new_hom[:, -1]
+                return BSplineCurve._closed_fast(new_hom[:, :-1] / w[:, None], tau2, q, w)
+            return BSplineCurve._closed_fast(new_hom, tau2, q, None)
+        d, m = _knots.multiplicities(base._knots)
+        k2 = np.repeat(d, m + times)
+        n2 = k2.size - q - 1
+        new_hom = _collocate(base, k2, q, n2)
+        return BSplineCurve._from_homogeneous(new_hom, k2, q, self.is_rational)
+
+    def split(self, u: float) -> tuple[BSplineCurve, BSplineCurve]:
+        """Split at an interior parameter into two clamped curves on [a, u] and [u, b].
+
+        Examples
+        --------
+        >>> from splinecad import knots
+        >>> c = BSplineCurve([[0, 0], [1, 1], [2, 0]], knots.clamped_uniform(3, 2), 2)
+        >>> left, right = c.split(0.5)
+        >>> left.domain, right.domain
+        ((0.0, 0.5), (0.5, 1.0))
+        """
+        base = self.clamped()
+        x = float(u)
+        if not math.isfinite(x):
+            raise NonFiniteError(f"u must be finite, got {x!r}")
+        a, b = base.domain
+        if not a < x < b:
+            raise DomainError(f"split needs a < u < b; u = {fmt(x)}, domain [{fmt(a)}, {fmt(b)}]")
+        p = base._degree
+        s = int(np.count_nonzero(base._knots == x))
+        hom, k = _ops.insert_knot(base._hom, base._knots, p, x, p + 1 - s) if s < p + 1 else (
+            base._hom, base._knots)
+        first = int(np.searchsorted(k, x, side="left"))
+        left_hom, left_k = hom[:first], np.concatenate([k[:first], [x]])
+        right_hom, right_k = hom[first:], np.concatenate([[x], k[first + p + 1:]])
+        rat = self.is_rational
+        return (BSplineCurve._from_homogeneous(left_hom, left_k, p, rat),
+                BSplineCurve._from_homogeneous(right_hom, right_k, p, rat))
+
+    def bezier_segments(self) -> list[BSplineCurve]:
+        """One clamped single-span curve (a Bezier piece) per non-empty knot span.
+
+        Each piece keeps its parameter interval, so ``piece(u) == curve(u)``.
+
+        Examples
+        --------
+        >>> from splinecad import knots
+        >>> c = BSplineCurve(np.eye(4, 2), knots.clamped_uniform(4, 2), 2)
+        >>> [s.domain for s in c.bezier_segments()]
+        [(0.0, 0.5), (0.5, 1.0)]
+        """
+        base = self.clamped()
+        p = base._degree
+        pieces, breaks = _ops.bezier_control_points(base._hom, base._knots, p)
+        rat = self.is_rational
+        out = []
+        for hom, a, b in zip(pieces, breaks[:-1], breaks[1:]):
+            k = np.concatenate([np.full(p + 1, a), np.full(p + 1, b)])
+            out.append(BSplineCurve._from_homogeneous(hom, k, p, rat))
+        return out
+
+    def reversed(self) -> BSplineCurve:
+        """The same curve traversed backwards on the same domain: ``r(u) = c(a + b - u)``.
+
+        Examples
+        --------
+        >>> from splinecad import knots
+        >>> c = BSplineCurve([[0.0], [1.0], [3.0]], knots.clamped_uniform(3, 2), 2)
+        >>> c.reversed()(0.0)
+        array([3.])
+        """
+        a, b = self.domain
+        p = self._degree
+        if self._periodic:
+            tau = self._period_knots
+            assert tau is not None
+            n = self._n_cyclic
+            m = int(np.count_nonzero(tau == tau[0]))
+            tau_r = (a + b) - tau[::-1]
+            idx = (p + m - 2 - np.arange(n)) % n
+            w = None if self._weights is None else self._weights[:n][idx]
+            return BSplineCurve._closed_fast(self._ctrl[:n][idx], tau_r, p, w)
+        k = (a + b) - self._knots[::-1]
+        w = None if self._weights is None else self._weights[::-1]
+        return BSplineCurve._fast(self._ctrl[::-1], k, p, w)
+
+    def derivative_curve(self) -> BSplineCurve:
+        """The hodograph C'(u) as a B-spline of degree p - 1 (non-rational curves only).
+
+        Examples
+        --------
+        >>> from splinecad import knots
+        >>> c = BSplineCurve([[0.0], [1.0], [3.0]], knots.clamped_uniform(3, 2), 2)
+        >>> d = c.derivative_curve()
+        >>> d.degree, d(0.5), c.derivatives(0.5, 1)[1]
+        (1, array([3.]), array([3.]))
+        """
+        if self.is_rational:
+            raise RationalError(
+                "derivative_curve is defined for non-rational curves only; the derivative of"
+                " a NURBS curve is not a NURBS curve of the same kind. Use derivatives(t, n)."
+            )
+        p = self._degree
+        if p < 2:
+            raise DegreeError(
+                "derivative_curve of a degree-1 curve would have degree 0, which BSplineCurve"
+                " does not represent; use derivatives(t, 1) for its piecewise-constant values"
+            )
+        q = _ops.derivative_control_points(self._ctrl, self._knots, p)
+        if self._periodic:
+            n = self._n_cyclic
+            tau = self._period_knots
+            assert tau is not None
+            if int(np.count_nonzero(tau == tau[0])) > p - 1:
+                raise KnotVectorError(
+                    "the hodograph of this closed curve is discontinuous at the seam"
+                    f" (seam multiplicity {int(np.count_nonzero(tau == tau[0]))} = degree);"
+                    " use clamped().derivative_curve()"
+                )
+            return BSplineCurve._closed_fast(q[:n], tau, p - 1, None)
+        k = self._knots[1:-1]
+        return BSplineCurve._fast(q, k, p - 1)
+
+    def transformed(self, matrix: ArrayLike) -> BSplineCurve:
+        """Apply an affine map to the control points (curves are affinely invariant).
+
+        ``matrix`` is (dim, dim) linear, (dim, dim + 1) ``[A | b]``, or the
+        (dim + 1, dim + 1) homogeneous form whose last row is ``[0, ..., 0, 1]``.
+
+        Examples
+        --------
+        >>> from splinecad import knots
+        >>> c = BSplineCurve([[0.0, 0.0], [1.0, 0.0]], knots.clamped_uniform(2, 1), 1)
+        >>> c.transformed([[0, -1, 5], [1, 0, 0]]).control_points
+        array([[5., 0.],
+               [5., 1.]])
+        """
+        d = self.dim
+        mat = as_float_array(matrix, "matrix", ndim=2)
+        if mat.shape == (d, d):
+            lin, off = mat, np.zeros(d)
+        elif mat.shape == (d, d + 1):
+            lin, off = mat[:, :d], mat[:, d]
+        elif mat.shape == (d + 1, d + 1):
+            if not (np.all(mat[d, :d] == 0) and mat[d, d] == 1):
+                raise DimensionError(
+                    "a homogeneous matrix must have last row [0, ..., 0, 1] (an affine map);"
+                    f" got {mat[d].tolist()}"
+                )
+            lin, off = mat[:d, :d], mat[:d, d]
+        else:
+            raise DimensionError(
+                f"matrix must have shape ({d}, {d}), ({d}, {d + 1}) or ({d + 1}, {d + 1})"
+                f" for a curve of dim {d}; got {mat.shape}"
+            )
+        if self._periodic:
+            n = self._n_cyclic
+            c = self._ctrl[:n] @ lin.T + off
+            assert self._period_knots is not None
+            w = None if self._weights is None else self._weights[:n]
+            return BSplineCurve._closed_fast(c, self._period_knots, self._degree, w)
+        return BSplineCurve._fast(self._ctrl @ lin.T + off, self._knots, self._degree,
+                                  self._weights)
+
+    def clamped(self) -> BSplineCurve:
+        """The same curve on the same domain with clamped ends (returns self if clamped).
+
+        A closed curve is opened at its seam.
+
+        Examples
+        --------
+        >>> from splinecad import knots
+        >>> c = BSplineCurve(np.eye(4, 2), knots.uniform(4, 2), 2)
+        >>> c.clamped().knots
+        array([0. , 0. , 0. , 0.5, 1. , 1. , 1. ])
+        """
+        if self.is_clamped:
+            return self
+        p = self._degree
+        a, b = self.domain
+        hom, k = self._hom, self._knots
+        s = int(np.count_nonzero(k == a))
+        if s < p:
+            hom, k = _ops.insert_knot(hom, k, p, a, p - s)
+        first = int(np.searchsorted(k, a, side="left"))
+        hom, k = hom[first - 1:] if first >= 1 else hom, k[max(first - 1, 0):]
+        k = k.copy()
+        k[0] = a
+        s = int(np.count_nonzero(k == b))
+        if s < p:
+            hom, k = _ops.insert_knot(hom, k, p, b, p - s)
+        last = int(np.searchsorted(k, b, side="right"))  # one past the last b
+        n_keep = last - p  # control points up to the one at the last b
+        hom, k = hom[:n_keep], k[: n_keep + p + 1].copy()
+        k[-1] = b
+        return BSplineCurve._from_homogeneous(np.array(hom), k, p, self.is_rational)
+
+    def continuity_report(self, **kwargs: Any) -> Any:
+        """Every interior knot with its multiplicity, expected and measured continuity.
+
+        See :func:`splinecad.continuity.continuity_report`.
+        """
+        from .continuity import continuity_report
+
+        return continuity_report(self, **kwargs)
+
+
+def _collocate(curve: BSplineCurve, knots: FloatArray, degree: int, n_new: int) -> FloatArray:
+    """Homogeneous control points on ``knots``/``degree`` reproducing ``curve``.
+
+    For a closed curve ``knots`` is the periodic extension and the ``n_new``
+    cyclic control points are solved for.
+    """
+    from scipy.sparse import csc_array
+    from scipy.sparse.linalg import splu
+
+    from .basis import basis_functions
+
+    q = degree
+    g = _knots.greville(knots, q)
+    periodic = curve.is_periodic
+    rows = n_new
+    gj = g[:rows]
+    # a Greville point sitting at the right end of its basis function's support
+    # (a discontinuity, or the domain end) is collocated with the left limit
+    use_left = gj >= knots[q + 1: q + 1 + rows]
+    if periodic:
+        a, b = curve.domain
+        gj = a + np.mod(gj - a, b - a)
+        use_left = np.zeros(rows, dtype=bool)  # closed curves have no C^-1 knots
+    span_r = _knots.find_span(knots, q, gj, side="right", n_control=knots.size - q - 1)
+    span_l = _knots.find_span(knots, q, gj, side="left", n_control=knots.size - q - 1)
+    span = np.where(use_left, span_l, span_r)
+    vals = basis_functions(knots, q, span, gj)
+    cols = span[:, None] - q + np.arange(q + 1)[None, :]
+    if periodic:
+        cols = cols % n_new
+    mat = csc_array((vals.ravel(), (np.repeat(np.arange(rows), q + 1), cols.ravel())),
+                    shape=(rows, n_new))
+    rhs = np.empty((rows, curve._hom.shape[1]))
+    for side, sel in (("right", ~use_left), ("left", use_left)):
+        if sel.any():
+            rhs[sel] = curve._evaluate_homogeneous(gj[sel], side)
+    lu = splu(mat)
+    return np.asarray(lu.solve(rhs))
+
+
+
+
+def _rebuild(ctrl: FloatArray, knots: FloatArray, degree: int,
+             weights: FloatArray | None) -> BSplineCurve:
+    return BSplineCurve(ctrl, knots, degree, weights=weights)
+
+
+def _rebuild_closed(ctrl: FloatArray, degree: int, knots: FloatArray,
+                    weights: FloatArray | None) -> BSplineCurve:
+    return BSplineCurve.closed(ctrl, degree, knots=knots, weights=weights)

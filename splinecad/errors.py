@@ -1,0 +1,117 @@
+"""The exception hierarchy of splinecad.
+
+Every error that splinecad raises on bad input is a :class:`SplineError`, which
+is also a :class:`ValueError`, so ``except ValueError`` keeps working.  Each
+kind of mistake has its own subclass, and each message names the argument and
+the numbers involved.
+
+Examples
+--------
+>>> import splinecad
+>>> from splinecad.errors import KnotVectorError
+>>> try:
+...     splinecad.BSplineCurve([[0.0], [1.0]], [0.0, 0.0, 1.0, 0.5], 1)
+... except KnotVectorError as exc:
+...     print(exc)
+knots must be non-decreasing: knots[3] = 0.5 < knots[2] = 1
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "SplineError",
+    "InputTypeError",
+    "NonFiniteError",
+    "KnotVectorError",
+    "DegreeError",
+    "DimensionError",
+    "ControlPointsError",
+    "DomainError",
+    "WeightsError",
+    "RationalError",
+    "InterpolationError",
+    "ParameterError",
+    "TangentError",
+    "TensionError",
+    "OCCTError",
+    "OCCTLimitError",
+    "StepError",
+    "StepFileError",
+    "ReportError",
+]
+
+
+class SplineError(ValueError):
+    """Base class of every error splinecad raises on bad input."""
+
+
+class InputTypeError(SplineError, TypeError):
+    """An argument is not numeric, or is a ragged (non-rectangular) sequence."""
+
+
+class NonFiniteError(SplineError):
+    """An argument holds NaN or infinity."""
+
+
+class KnotVectorError(SplineError):
+    """A knot vector is malformed: decreasing, wrong length, impossible multiplicity."""
+
+
+class DegreeError(SplineError):
+    """A degree is not a whole number >= 1, or does not fit the data."""
+
+
+class DimensionError(SplineError):
+    """Control points or other arrays have the wrong shape or dimension."""
+
+
+#: Control-point problems (count, shape) are dimension errors.
+ControlPointsError = DimensionError
+
+
+class DomainError(SplineError):
+    """A parameter lies outside the curve's domain, or the domain is empty."""
+
+
+class WeightsError(SplineError):
+    """NURBS weights are not positive, or their count does not match."""
+
+
+class RationalError(SplineError):
+    """An operation is defined only for non-rational curves."""
+
+
+class InterpolationError(SplineError):
+    """Interpolation data cannot define a curve (too few points, zero chords, ...)."""
+
+
+class ParameterError(InterpolationError):
+    """Parameter values are not strictly increasing or do not match the points."""
+
+
+class TangentError(InterpolationError):
+    """Tangents have the wrong shape or are missing for the chosen end condition."""
+
+
+class TensionError(SplineError):
+    """A cardinal-spline tension lies outside its sensible range."""
+
+
+class OCCTError(SplineError):
+    """OpenCASCADE refused an input or an operation failed inside it."""
+
+
+class OCCTLimitError(OCCTError):
+    """A curve lies outside what OpenCASCADE can represent (e.g. degree > 25)."""
+
+
+class StepError(SplineError):
+    """Reading or writing a STEP file failed."""
+
+
+class StepFileError(StepError):
+    """A STEP file is missing, empty, truncated or malformed."""
+
+
+class ReportError(SplineError):
+    """A validation report cannot be written (e.g. the folder is not writable)."""

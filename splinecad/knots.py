@@ -1,0 +1,316 @@
+"""Knot vectors: constructors, validation, multiplicities, spans, Greville points.
+
+splinecad always stores the *flat* knot vector (each knot repeated by its
+multiplicity), of length ``n + degree + 1`` for ``n`` control points.  The
+curve's domain is ``(knots[degree], knots[n])``.  OpenCASCADE's distinct knots
+with multiplicities appear only at the OCCT boundary (:mod:`splinecad.occ`);
+:func:`multiplicities` converts.
+
+Examples
+--------
+>>> from splinecad import knots
+>>> knots.clamped_uniform(5, 2)
+array([0.        , 0.        , 0.        , 0.33333333, 0.66666667,
+       1.        , 1.        , 1.        ])
+>>> knots.multiplicities([0, 0, 0, 0.5, 1, 1, 1])
+(array([0. , 0.5, 1. ]), array([3, 1, 3]))
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._inputs import as_degree, as_float_array, fmt
+from .errors import DegreeError, DimensionError, DomainError, KnotVectorError
+
+__all__ = [
+    "uniform",
+    "clamped_uniform",
+    "clamped_from_parameters",
+    "multiplicities",
+    "from_multiplicities",
+    "find_span",
+    "greville",
+    "validate",
+    "periodic_extension",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+def _check_count(n_control: int, degree: int) -> tuple[int, int]:
+    degree = as_degree(degree)
+    if int(n_control) != n_control or n_control < degree + 1:
+        raise DimensionError(
+            f"n_control must be an integer >= degree + 1 = {degree + 1}, got {n_control}"
+        )
+    return int(n_control), degree
+
+
+def _check_domain(domain: tuple[float, float]) -> tuple[float, float]:
+    a, b = (float(x) for x in domain)
+    if not (np.isfinite(a) and np.isfinite(b)):
+        raise DomainError(f"domain must be finite, got ({fmt(a)}, {fmt(b)})")
+    if not a < b:
+        raise DomainError(f"domain must satisfy start < end, got ({fmt(a)}, {fmt(b)})")
+    return a, b
+
+
+def uniform(n_control: int, degree: int, domain: tuple[float, float] = (0.0, 1.0)) -> FloatArray:
+    """Unclamped uniform knots whose curve domain is exactly ``domain``.
+
+    The ``n_control + degree + 1`` knots are equally spaced; ``knots[degree]``
+    and ``knots[n_control]`` are the ends of ``domain``.
+
+    Examples
+    --------
+    >>> uniform(4, 2, (0, 2))
+    array([-2., -1.,  0.,  1.,  2.,  3.,  4.])
+    """
+    n, p = _check_count(n_control, degree)
+    a, b = _check_domain(domain)
+    h = (b - a) / (n - p)
+    k = a + h * (np.arange(n + p + 1) - p)
+    k[p], k[n] = a, b
+    return k
+
+
+def clamped_uniform(n_control: int, degree: int,
+                    domain: tuple[float, float] = (0.0, 1.0)) -> FloatArray:
+    """Clamped (open) uniform knots: ``degree + 1`` copies of each end.
+
+    Examples
+    --------
+    >>> clamped_uniform(4, 3)
+    array([0., 0., 0., 0., 1., 1., 1., 1.])
+    """
+    n, p = _check_count(n_control, degree)
+    a, b = _check_domain(domain)
+    inner = np.linspace(a, b, n - p + 1)
+    return np.concatenate([np.full(p, a), inner, np.full(p, b)])
+
+
+def clamped_from_parameters(parameters: ArrayLike, degree: int) -> FloatArray:
+    """Clamped knots by averaging parameters (The NURBS Book, eq. 9.8).
+
+    For interpolation of ``m + 1`` points at ``parameters`` u_0 < ... < u_m
+    with a curve of degree p, the interior knots are
+    ``u_j+1 + ... + u_j+p`` divided by p, for j = 1 .. m - p.
+
+    Examples
+    --------
+    >>> clamped_from_parameters([0, 1, 2, 3, 4], 3)
+    array([0., 0., 0., 0., 2., 4., 4., 4., 4.])
+    """
+    p = as_degree(degree)
+    u = as_float_array(parameters, "parameters", ndim=1)
+    if u.size < p + 1:
+        raise DimensionError(
+            f"parameters must have at least degree + 1 = {p + 1} entries, got {u.size}"
+        )
+    d = np.diff(u)
+    if (d <= 0).any():
+        i = int(np.argmax(d <= 0))
+        raise KnotVectorError(
+            f"parameters must be strictly increasing: parameters[{i + 1}] = {fmt(u[i + 1])}"
+            f" <= parameters[{i}] = {fmt(u[i])}"
+        )
+    m = u.size - 1
+    c = np.concatenate([[0.0], np.cumsum(u)])
+    inner = (c[1 + p: m + 1] - c[1: m + 1 - p]) / p if m > p else np.empty(0)
+    return np.concatenate([np.full(p + 1, u[0]), inner, np.full(p + 1, u[-1])])
+
+
+def multiplicities(knots: ArrayLike) -> tuple[FloatArray, NDArray[np.intp]]:
+    """Distinct knot values and their multiplicities (exact equality).
+
+    Examples
+    --------
+    >>> multiplicities([0, 0, 1, 2, 2, 2])
+    (array([0., 1., 2.]), array([2, 1, 3]))
+    """
+    k = as_float_array(knots, "knots", ndim=1)
+    if k.size == 0:
+        return k, np.zeros(0, dtype=np.intp)
+    starts = np.concatenate([[True], k[1:] != k[:-1]])
+    idx = np.flatnonzero(starts)
+    mults = np.diff(np.concatenate([idx, [k.size]])).astype(np.intp)
+    return k[idx], mults
+
+
+def from_multiplicities(distinct: ArrayLike, mults: ArrayLike) -> FloatArray:
+    """The flat knot vector: each distinct knot repeated by its multiplicity."""
+    d = as_float_array(distinct, "distinct", ndim=1)
+    m = np.asarray(mults)
+    if m.shape != d.shape:
+        raise KnotVectorError(
+            f"mults must match distinct: {m.shape[0] if m.ndim else 0} mults for {d.size} knots"
+        )
+    if (m < 1).any():
+        raise KnotVectorError(f"mults must be >= 1, got {m.tolist()}")
+    return np.repeat(d, m.astype(np.intp))
+
+
+def validate(knots: FloatArray, degree: int, n_control: int, *, name: str = "knots") -> None:
+    """Check a float64 knot vector for a curve of ``n_control`` points of ``degree``.
+
+    Raises :class:`KnotVectorError` for a wrong length, decreasing knots, a
+    multiplicity above ``degree + 1`` or an empty domain (the latter a
+    :class:`DomainError`).
+    """
+    p = degree
+    n = n_control
+    expected = n + p + 1
+    if knots.ndim != 1:
+        raise KnotVectorError(f"{name} must be a flat 1-D vector, got shape {knots.shape}")
+    if knots.size != expected:
+        raise KnotVectorError(
+            f"{name} must have len(control_points) + degree + 1 = {n} + {p} + 1 = {expected}"
+            f" entries, got {knots.size}"
+        )
+    d = np.diff(knots)
+    if (d < 0).any():
+        i = int(np.argmax(d < 0))
+        raise KnotVectorError(
+            f"{name} must be non-decreasing: {name}[{i + 1}] = {fmt(knots[i + 1])}"
+            f" < {name}[{i}] = {fmt(knots[i])}"
+        )
+    distinct, mults = multiplicities(knots)
+    if (mults > p + 1).any():
+        j = int(np.argmax(mults > p + 1))
+        raise KnotVectorError(
+            f"{name}: knot {fmt(distinct[j])} has multiplicity {int(mults[j])}, more than"
+            f" degree + 1 = {p + 1}"
+        )
+    if not knots[p] < knots[n]:
+        raise DomainError(
+            f"{name} give an empty domain: {name}[degree] = {name}[{p}] = {fmt(knots[p])}"
+            f" and {name}[n] = {name}[{n}] = {fmt(knots[n])}"
+        )
+
+
+def find_span(knots: ArrayLike, degree: int, u: ArrayLike, *,
+              side: Literal["right", "left"] = "right",
+              n_control: int | None = None) -> NDArray[np.intp]:
+    """Knot span index of each parameter (vectorized; The NURBS Book A2.1).
+
+    Returns ``i`` with ``knots[i] <= u < knots[i + 1]`` (``side="right"``) or
+    ``knots[i] < u <= knots[i + 1]`` (``side="left"``), restricted to the
+    non-empty spans of the domain: ``degree <= i <= n - 1``.  Parameters at
+    or beyond the domain end use the last span; parameters before the start use
+    the first, so extrapolation takes the end polynomial pieces.
+
+    Examples
+    --------
+    >>> find_span([0, 0, 0, 1, 2, 2, 2], 2, [0.0, 0.5, 1.0, 2.0])
+    array([2, 2, 3, 3])
+    >>> find_span([0, 0, 0, 1, 2, 2, 2], 2, [1.0], side="left")
+    array([2])
+    """
+    k = as_float_array(knots, "knots", ndim=1)
+    p = as_degree(degree)
+    n = k.size - p - 1 if n_control is None else int(n_control)
+    t = np.asarray(u, dtype=np.float64)
+    # Search the interior breakpoints knots[p+1 .. n-1].  Clipping to the
+    # domain makes the ends (and extrapolation) use the end pieces; at the
+    # domain end the left rule and at the start the right rule always land on a
+    # non-empty span, even when the end knots are repeated.
+    a, b = k[p], k[n]
+    inner = k[p + 1: n]
+    tc = np.clip(t, a, b)
+    if side == "right":
+        pos = np.where(tc >= b, np.searchsorted(inner, tc, side="left"),
+                       np.searchsorted(inner, tc, side="right"))
+    elif side == "left":
+        pos = np.where(tc <= a, np.searchsorted(inner, tc, side="right"),
+                       np.searchsorted(inner, tc, side="left"))
+    else:
+        raise ValueError(f"side must be 'right' or 'left', got {side!r}")
+    span = (np.asarray(pos) + p).astype(np.intp)
+    return span
+
+
+def greville(knots: ArrayLike, degree: int) -> FloatArray:
+    """Greville abscissae: averages of ``degree`` consecutive knots.
+
+    Examples
+    --------
+    >>> greville([0, 0, 0, 1, 1, 1], 2)
+    array([0. , 0.5, 1. ])
+    """
+    k = as_float_array(knots, "knots", ndim=1)
+    p = as_degree(degree)
+    n = k.size - p - 1
+    if n < 1:
+        raise KnotVectorError(f"knots too short for degree {p}: {k.size} entries")
+    c = np.concatenate([[0.0], np.cumsum(k)])
+    return (c[1 + p: n + 1 + p] - c[1: n + 1]) / p
+
+
+def periodic_extension(period_knots: FloatArray, degree: int, n_control: int) -> FloatArray:
+    """Flat knots of a closed B-spline, extended periodically (the seed's closed B-spline).
+
+    ``period_knots`` covers one period: ``n_control + m`` non-decreasing values
+    where ``m`` is the multiplicity of the first knot (which must equal that of
+    the last), and ``period = period_knots[-1] - period_knots[0]``.  The result
+    has ``n_control + 2 * degree + 1`` knots for the ``n_control + degree``
+    control points ``P[j % n_control]``, and its domain
+    ``(ext[degree], ext[n_control + degree])`` is exactly one period.
+    """
+    p = degree
+    n = n_control
+    tau = period_knots
+    period = tau[-1] - tau[0]
+    j = np.arange(n + 2 * p + 1) - p
+    q, r = np.divmod(j, n)
+    ext = tau[r] + q * period
+    ext[p] = tau[0]
+    ext[n + p] = tau[-1]
+    return ext
+
+
+def validate_periodic(period_knots: FloatArray, degree: int, n_control: int,
+                      *, name: str = "knots") -> None:
+    """Check one period of a closed curve's knots (see :func:`periodic_extension`)."""
+    p = degree
+    n = n_control
+    if period_knots.ndim != 1:
+        raise KnotVectorError(f"{name} must be a flat 1-D vector, got shape {period_knots.shape}")
+    d = np.diff(period_knots)
+    if (d < 0).any():
+        i = int(np.argmax(d < 0))
+        raise KnotVectorError(
+            f"{name} must be non-decreasing: {name}[{i + 1}] = {fmt(period_knots[i + 1])}"
+            f" < {name}[{i}] = {fmt(period_knots[i])}"
+        )
+    distinct, mults = multiplicities(period_knots)
+    if distinct.size < 2:
+        raise DomainError(f"{name} give an empty period: all knots equal {fmt(distinct[0])}")
+    m = int(mults[0])
+    if mults[-1] != m:
+        raise KnotVectorError(
+            f"{name} of a closed curve must start and end with the same multiplicity;"
+            f" got {m} at {fmt(distinct[0])} and {int(mults[-1])} at {fmt(distinct[-1])}"
+        )
+    if m > p:
+        raise KnotVectorError(
+            f"{name}: the seam knot {fmt(distinct[0])} has multiplicity {m}, more than"
+            f" degree = {p}"
+        )
+    if (mults[1:-1] > p).any():
+        j = 1 + int(np.argmax(mults[1:-1] > p))
+        raise KnotVectorError(
+            f"{name}: knot {fmt(distinct[j])} has multiplicity {int(mults[j])}; a closed"
+            f" curve allows at most degree = {p}"
+        )
+    if period_knots.size != n + m:
+        raise KnotVectorError(
+            f"{name} of a closed curve with {n} control points and seam multiplicity {m}"
+            f" must have n + m = {n + m} entries (one period, both ends), got {period_knots.size}"
+        )
+    if n < p + 1 and n < 2:
+        raise DimensionError(f"a closed curve needs at least 2 control points, got {n}")
+    _ = DegreeError  # documented in validate()

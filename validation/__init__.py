@@ -1,0 +1,1 @@
+"""The splinecad validation suite (cross-checks against OpenCASCADE)."""
