@@ -21,10 +21,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-_OPTS = dict(cache=True, nogil=True, fastmath=False, error_model="numpy")
 
-
-@nb.njit(**_OPTS)
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def _span_search(bp, u, hint, left):
     """Index i in [0, len(bp) - 2] of the interval of strictly increasing ``bp``
     holding u: bp[i] <= u < bp[i+1] (left=False) or bp[i] < u <= bp[i+1]
@@ -63,7 +61,7 @@ def _span_search(bp, u, hint, left):
     return lo
 
 
-@nb.njit(**_OPTS)
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def _ders_basis(knots, p, span, u, nd, ndu, a, left, right, ders):
     """A2.3 for one parameter into ders[0..nd, 0..p] (nd <= p)."""
     ndu[0, 0] = 1.0
@@ -109,7 +107,7 @@ def _ders_basis(knots, p, span, u, nd, ndu, a, left, right, ders):
         fac *= p - k
 
 
-@nb.njit(**_OPTS)
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def _basis0(knots, p, span, u, left, right, nvals):
     """A2.2 for one parameter into nvals[0..p]."""
     nvals[0] = 1.0
@@ -124,7 +122,7 @@ def _basis0(knots, p, span, u, left, right, nvals):
         nvals[j] = saved
 
 
-@nb.njit(**_OPTS)
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def _deboor_chunk(knots, bp, bpidx, ctrl, p, u, nd, left_side, out, start, stop):
     """General kernel on u[start:stop] -> out[j, 0..nd, :] (homogeneous if ctrl has w)."""
     dim = ctrl.shape[1]
@@ -154,7 +152,7 @@ def _deboor_chunk(knots, bp, bpidx, ctrl, p, u, nd, left_side, out, start, stop)
                     out[j, k, c] += b * ctrl[row, c]
 
 
-@nb.njit(**_OPTS)
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def _horner_chunk(bp, invh, coef, u, nd, left_side, out, start, stop):
     """Power-basis kernel: coef[i, k, c] is the s^k coefficient of span i."""
     p = coef.shape[1] - 1
@@ -189,7 +187,7 @@ def _horner_chunk(bp, invh, coef, u, nd, left_side, out, start, stop):
                     out[j, q, c] *= fac * scale
 
 
-@nb.njit(parallel=True, **_OPTS)
+@nb.njit(parallel=True, cache=True, nogil=True, error_model="numpy")
 def _deboor_parallel(knots, bp, bpidx, ctrl, p, u, nd, left_side, out, nchunks):
     m = u.shape[0]
     size = (m + nchunks - 1) // nchunks
@@ -200,7 +198,7 @@ def _deboor_parallel(knots, bp, bpidx, ctrl, p, u, nd, left_side, out, nchunks):
             _deboor_chunk(knots, bp, bpidx, ctrl, p, u, nd, left_side, out, start, stop)
 
 
-@nb.njit(parallel=True, **_OPTS)
+@nb.njit(parallel=True, cache=True, nogil=True, error_model="numpy")
 def _horner_parallel(bp, invh, coef, u, nd, left_side, out, nchunks):
     m = u.shape[0]
     size = (m + nchunks - 1) // nchunks
@@ -211,7 +209,7 @@ def _horner_parallel(bp, invh, coef, u, nd, left_side, out, nchunks):
             _horner_chunk(bp, invh, coef, u, nd, left_side, out, start, stop)
 
 
-@nb.njit(**_OPTS)
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def _rational_divide(out, dim, nd, binom):
     """In place: out[j, k, :dim] homogeneous derivatives -> Cartesian (A4.2)."""
     m = out.shape[0]

@@ -3,8 +3,8 @@
 Three implementations, each with its own job:
 
 * :func:`cox_de_boor` is the seed's recursive definition, written to be read:
-  ``N_{i,1}`` switches on one knot interval and
-  ``N_{i,d} = (t - t_i)/(t_{i+d-1} - t_i) N_{i,d-1} + (t_{i+d} - t)/(t_{i+d} - t_{i+1}) N_{i+1,d-1}``
+  ``N_{i,1}`` switches on one knot interval and ``N_{i,d} =
+  (t - t_i)/(t_{i+d-1} - t_i) N_{i,d-1} + (t_{i+d} - t)/(t_{i+d} - t_{i+1}) N_{i+1,d-1}``
   with 0/0 taken as 0.  It is the reference the fast code is tested against.
 * :func:`basis_functions` and :func:`basis_function_derivatives` are the
   triangular schemes of The NURBS Book (A2.2 and A2.3), vectorized over
@@ -188,7 +188,7 @@ def basis_function_derivatives(knots: ArrayLike, degree: int, span: ArrayLike,
 
 def design_matrix(knots: ArrayLike, degree: int, u: ArrayLike, *, nu: int = 0,
                   side: Literal["right", "left"] = "right",
-                  extrapolate: bool = False) -> "scipy.sparse.csr_array":  # type: ignore[name-defined]  # noqa: F821
+                  extrapolate: bool = False) -> scipy.sparse.csr_array:  # type: ignore[name-defined]  # noqa: F821
     """Sparse collocation matrix ``B[j, i] = N_i^{(nu)}(u_j)``, shape (m, n).
 
     Each row has at most ``degree + 1`` non-zeros.  ``B @ control_points``

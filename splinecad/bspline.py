@@ -114,6 +114,15 @@ class BSplineCurve:
 
     __slots__ = ("_ctrl", "_knots", "_degree", "_weights", "_hom", "_periodic",
                  "_period_knots", "_n_cyclic", "_cache", "__weakref__")
+    _ctrl: FloatArray
+    _knots: FloatArray
+    _degree: int
+    _weights: FloatArray | None
+    _hom: FloatArray
+    _periodic: bool
+    _period_knots: FloatArray | None
+    _n_cyclic: int
+    _cache: dict[str, Any]
 
     # -- construction -------------------------------------------------------------------
     def __init__(self, control_points: ArrayLike, knots: ArrayLike, degree: int, *,
@@ -318,7 +327,7 @@ class BSplineCurve:
 
     @property
     def is_clamped(self) -> bool:
-        """True when the first and the last ``degree + 1`` knots are equal (never for closed curves)."""
+        """True when the first and the last ``degree + 1`` knots are equal (never when closed)."""
         if self._periodic:
             return False
         p = self._degree
@@ -477,11 +486,11 @@ class BSplineCurve:
         Examples
         --------
         >>> from splinecad import knots
-        >>> c = BSplineCurve([[0.0], [0.0], [1.0]], [0, 0, 0, 1, 2, 2, 2], 2)
-        >>> c.derivatives(1.0, 2)[:, 0]
-        array([0.25, 0.5 , 0.5 ])
+        >>> c = BSplineCurve([[0.0], [0.0], [1.0], [1.0]], [0, 0, 0, 1, 2, 2, 2], 2)
+        >>> c.derivatives(1.0, 2)[:, 0]            # right limits: C'' jumps at the knot
+        array([ 0.5,  1. , -1. ])
         >>> c.derivatives(1.0, 2, side="left")[:, 0]
-        array([0.25, 0.5 , 0.5 ])
+        array([0.5, 1. , 1. ])
         """
         n = as_count(n, "n")
         if side not in ("right", "left"):
@@ -642,8 +651,8 @@ class BSplineCurve:
         hom, k = _ops.insert_knot(base._hom, base._knots, p, x, p + 1 - s) if s < p + 1 else (
             base._hom, base._knots)
         first = int(np.searchsorted(k, x, side="left"))
-        left_hom, left_k = hom[:first], np.concatenate([k[:first], [x]])
-        right_hom, right_k = hom[first:], np.concatenate([[x], k[first + p + 1:]])
+        left_hom, left_k = hom[:first], k[: first + p + 1]
+        right_hom, right_k = hom[first:], k[first:]
         rat = self.is_rational
         return (BSplineCurve._from_homogeneous(left_hom, left_k, p, rat),
                 BSplineCurve._from_homogeneous(right_hom, right_k, p, rat))
@@ -687,11 +696,11 @@ class BSplineCurve:
             assert tau is not None
             n = self._n_cyclic
             m = int(np.count_nonzero(tau == tau[0]))
-            tau_r = (a + b) - tau[::-1]
+            tau_r = _reflect(tau, a, b)
             idx = (p + m - 2 - np.arange(n)) % n
             w = None if self._weights is None else self._weights[:n][idx]
             return BSplineCurve._closed_fast(self._ctrl[:n][idx], tau_r, p, w)
-        k = (a + b) - self._knots[::-1]
+        k = _reflect(self._knots, a, b)
         w = None if self._weights is None else self._weights[::-1]
         return BSplineCurve._fast(self._ctrl[::-1], k, p, w)
 
@@ -816,6 +825,15 @@ class BSplineCurve:
         return continuity_report(self, **kwargs)
 
 
+def _reflect(knots: FloatArray, a: float, b: float) -> FloatArray:
+    """``a + b - knots`` reversed, with the domain ends mapped exactly onto each other."""
+    src = knots[::-1]
+    out = (a + b) - src
+    out[src == a] = b
+    out[src == b] = a
+    return np.maximum.accumulate(out)
+
+
 def _collocate(curve: BSplineCurve, knots: FloatArray, degree: int, n_new: int) -> FloatArray:
     """Homogeneous control points on ``knots``/``degree`` reproducing ``curve``.
 
@@ -849,7 +867,8 @@ def _collocate(curve: BSplineCurve, knots: FloatArray, degree: int, n_new: int) 
     mat = csc_array((vals.ravel(), (np.repeat(np.arange(rows), q + 1), cols.ravel())),
                     shape=(rows, n_new))
     rhs = np.empty((rows, curve._hom.shape[1]))
-    for side, sel in (("right", ~use_left), ("left", use_left)):
+    sides: tuple[tuple[Side, NDArray[np.bool_]], ...] = (("right", ~use_left), ("left", use_left))
+    for side, sel in sides:
         if sel.any():
             rhs[sel] = curve._evaluate_homogeneous(gj[sel], side)
     lu = splu(mat)

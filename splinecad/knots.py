@@ -73,7 +73,7 @@ def uniform(n_control: int, degree: int, domain: tuple[float, float] = (0.0, 1.0
     n, p = _check_count(n_control, degree)
     a, b = _check_domain(domain)
     h = (b - a) / (n - p)
-    k = a + h * (np.arange(n + p + 1) - p)
+    k = np.asarray(a + h * (np.arange(n + p + 1) - p), dtype=np.float64)
     k[p], k[n] = a, b
     return k
 
