@@ -18,6 +18,8 @@ on first use and are cached on disk.
 
 from __future__ import annotations
 
+import threading
+
 import numba as nb
 import numpy as np
 
@@ -225,6 +227,10 @@ def _rational_divide(out, dim, nd, binom):
 
 PARALLEL_THRESHOLD = 20000
 
+# numba's default threading layer (workqueue) must not launch parallel kernels
+# from two threads at once; a caller that finds the lock taken runs serially.
+_PARALLEL_LOCK = threading.Lock()
+
 
 def evaluate(knots, bp, bpidx, ctrl, degree, u, nd, left_side, coef=None, invh=None):
     """Evaluate into a new (m, nd + 1, ctrl.shape[1]) array."""
@@ -232,17 +238,25 @@ def evaluate(knots, bp, bpidx, ctrl, degree, u, nd, left_side, coef=None, invh=N
     out = np.empty((m, nd + 1, ctrl.shape[1]))
     if m == 0:
         return out
-    if m >= PARALLEL_THRESHOLD:
-        nchunks = max(2, 4 * nb.get_num_threads())
-        if coef is not None:
-            _horner_parallel(bp, invh, coef, u, nd, left_side, out, nchunks)
-        else:
-            _deboor_parallel(knots, bp, bpidx, ctrl, degree, u, nd, left_side, out, nchunks)
+    if m >= PARALLEL_THRESHOLD and _PARALLEL_LOCK.acquire(blocking=False):
+        try:
+            _evaluate_parallel(knots, bp, bpidx, ctrl, degree, u, nd, left_side, coef, invh,
+                               out)
+        finally:
+            _PARALLEL_LOCK.release()
     elif coef is not None:
         _horner_chunk(bp, invh, coef, u, nd, left_side, out, 0, m)
     else:
         _deboor_chunk(knots, bp, bpidx, ctrl, degree, u, nd, left_side, out, 0, m)
     return out
+
+
+def _evaluate_parallel(knots, bp, bpidx, ctrl, degree, u, nd, left_side, coef, invh, out):
+    nchunks = max(2, 4 * nb.get_num_threads())
+    if coef is not None:
+        _horner_parallel(bp, invh, coef, u, nd, left_side, out, nchunks)
+    else:
+        _deboor_parallel(knots, bp, bpidx, ctrl, degree, u, nd, left_side, out, nchunks)
 
 
 def span_polynomials(knots, bp, bpidx, ctrl, degree):
