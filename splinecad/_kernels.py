@@ -276,7 +276,18 @@ def span_polynomials(knots, bp, bpidx, ctrl, degree):
     return out
 
 
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _rational_divide0(out, dim):
+    for j in range(out.shape[0]):
+        w = out[j, 0, dim]
+        for c in range(dim):
+            out[j, 0, c] /= w
+
+
 def rational_divide(out, dim, nd):
+    if nd == 0:
+        _rational_divide0(out, dim)
+        return
     from math import comb
 
     binom = np.array([[comb(k, i) for i in range(nd + 1)] for k in range(nd + 1)], dtype=np.float64)
