@@ -27,7 +27,6 @@ __version__ = "0.1.0"
 # public names provided by modules loaded on first access
 _LAZY = {
     "BezierCurve": "bezier",
-    "hermite": "hermite",
     "hermite_spline": "hermite",
     "cardinal_spline": "cardinal",
     "interpolate_cubic": "interpolate",
@@ -37,7 +36,7 @@ _LAZY = {
 _LAZY_MODULES = {"occ", "step", "strategies", "plot", "continuity", "interpolate",
                  "bezier", "hermite", "cardinal", "cli"}
 
-__all__ = ["BSplineCurve", "SplineError", "basis", "errors", "knots", *sorted(_LAZY)]
+__all__ = ["BSplineCurve", "SplineError", "basis", "errors", "hermite", "knots", *sorted(_LAZY)]
 
 
 def __getattr__(name: str) -> Any:
