@@ -1,0 +1,286 @@
+"""Cubic Hermite segments and piecewise Hermite splines (the seed's Hermite curves).
+
+On ``[t_i, t_i+1]`` with ``dt = t_i+1 - t_i`` and ``s = t - t_i`` the segment is
+the seed's sum of four blending terms::
+
+    X(t) = P_i   (2 s^3/dt^3 - 3 s^2/dt^2 + 1)  +  P_i+1 (-2 s^3/dt^3 + 3 s^2/dt^2)
+         + P'_i  (s^3/dt^2 - 2 s^2/dt + s)      +  P'_i+1 (s^3/dt^2 - s^2/dt)
+
+with the tangents ``P'`` being derivatives with respect to ``t``.  Its exact
+Bezier form has control points ``P_i, P_i + dt/3 P'_i, P_i+1 - dt/3 P'_i+1,
+P_i+1``; :func:`hermite_spline` chains such segments into a C1 cubic
+:class:`~splinecad.BSplineCurve` with double interior knots.
+
+Examples
+--------
+>>> import numpy as np
+>>> from splinecad import hermite
+>>> seg = hermite.HermiteSegment([0, 0], [1, 0], [0, 3], [0, -3])
+>>> seg(0.5)
+array([0.5 , 0.75])
+>>> seg.to_bezier().control_points
+array([[0., 0.],
+       [0., 1.],
+       [1., 1.],
+       [1., 0.]])
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._inputs import as_count, as_float_array, check_finite, fmt, readonly
+from .bezier import BezierCurve
+from .bspline import BSplineCurve
+from .errors import DimensionError, DomainError, InterpolationError, ParameterError, TangentError
+
+__all__ = ["blending_functions", "HermiteSegment", "hermite_spline"]
+
+FloatArray = NDArray[np.float64]
+
+
+def blending_functions(t: ArrayLike, t0: float = 0.0, t1: float = 1.0,
+                       n: int = 0) -> FloatArray:
+    """The seed's four cubic Hermite blending terms (or their n-th derivative) on ``[t0, t1]``.
+
+    Returns shape ``t.shape + (4,)``: the weights of ``P_i``, ``P_i+1``,
+    ``P'_i`` and ``P'_i+1``.
+
+    Examples
+    --------
+    >>> blending_functions([0.0, 1.0])
+    array([[1., 0., 0., 0.],
+           [0., 1., 0., 0.]])
+    >>> blending_functions(1.0, 0.0, 2.0, n=1)
+    array([-0.75,  0.75, -0.25, -0.25])
+    """
+    n = as_count(n, "n")
+    dt = float(t1) - float(t0)
+    if not dt > 0:
+        raise DomainError(f"the interval needs t0 < t1, got t0 = {fmt(t0)}, t1 = {fmt(t1)}")
+    s = as_float_array(t, "t") - float(t0)
+    one, zero = np.ones_like(s), np.zeros_like(s)
+    if n == 0:
+        terms = [2 * s**3 / dt**3 - 3 * s**2 / dt**2 + 1, -2 * s**3 / dt**3 + 3 * s**2 / dt**2,
+                 s**3 / dt**2 - 2 * s**2 / dt + s, s**3 / dt**2 - s**2 / dt]
+    elif n == 1:
+        terms = [6 * s**2 / dt**3 - 6 * s / dt**2, -6 * s**2 / dt**3 + 6 * s / dt**2,
+                 3 * s**2 / dt**2 - 4 * s / dt + 1, 3 * s**2 / dt**2 - 2 * s / dt]
+    elif n == 2:
+        terms = [12 * s / dt**3 - 6 / dt**2, -12 * s / dt**3 + 6 / dt**2,
+                 6 * s / dt**2 - 4 / dt, 6 * s / dt**2 - 2 / dt]
+    elif n == 3:
+        terms = [12 / dt**3 * one, -12 / dt**3 * one, 6 / dt**2 * one, 6 / dt**2 * one]
+    else:
+        terms = [zero, zero, zero, zero]
+    return np.stack(terms, axis=-1)
+
+
+def _as_points(value: ArrayLike, name: str, count: int | None = None) -> FloatArray:
+    arr = as_float_array(value, name, finite=False)
+    if arr.ndim != 2 or arr.shape[1] < 1:
+        raise DimensionError(f"{name} must have shape (n, dim), got shape {arr.shape}")
+    if count is not None and arr.shape[0] != count:
+        raise DimensionError(f"{name} must have {count} rows, got shape {arr.shape}")
+    check_finite(arr, name)
+    return arr
+
+
+class HermiteSegment:
+    """A cubic Hermite segment from two points and two tangents on ``[t0, t1]``.
+
+    Parameters
+    ----------
+    p0, p1 : (dim,) array_like
+        End points ``X(t0)``, ``X(t1)``.
+    d0, d1 : (dim,) array_like
+        End tangents ``X'(t0)``, ``X'(t1)`` (derivatives with respect to t).
+    t0, t1 : float
+        The interval, ``t0 < t1``.
+
+    Examples
+    --------
+    >>> seg = HermiteSegment([0.0], [1.0], [0.0], [0.0], t0=0.0, t1=2.0)
+    >>> seg.derivatives(1.0, 2)
+    array([[0.5 ],
+           [0.75],
+           [0.  ]])
+    """
+
+    __slots__ = ("_pts", "_t0", "_t1")
+    _pts: FloatArray
+    _t0: float
+    _t1: float
+
+    def __init__(self, p0: ArrayLike, p1: ArrayLike, d0: ArrayLike, d1: ArrayLike, *,
+                 t0: float = 0.0, t1: float = 1.0) -> None:
+        rows = []
+        for name, value in (("p0", p0), ("p1", p1), ("d0", d0), ("d1", d1)):
+            arr = as_float_array(value, name)
+            if arr.ndim != 1 or arr.size < 1:
+                raise DimensionError(f"{name} must be a (dim,) vector, got shape {arr.shape}")
+            rows.append(arr)
+        dims = {r.size for r in rows}
+        if len(dims) != 1:
+            raise DimensionError(
+                f"p0, p1, d0, d1 must have the same dim, got {[r.size for r in rows]}"
+            )
+        a, b = float(t0), float(t1)
+        if not (np.isfinite(a) and np.isfinite(b) and a < b):
+            raise ParameterError(f"the interval needs finite t0 < t1, got t0 = {fmt(a)},"
+                                 f" t1 = {fmt(b)}")
+        object.__setattr__(self, "_pts", readonly(np.array(rows)))
+        object.__setattr__(self, "_t0", a)
+        object.__setattr__(self, "_t1", b)
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError(f"HermiteSegment is immutable; cannot set {name!r}")
+
+    @property
+    def points(self) -> FloatArray:
+        """(2, dim): the end points."""
+        return self._pts[:2]
+
+    @property
+    def tangents(self) -> FloatArray:
+        """(2, dim): the end tangents (derivatives with respect to t)."""
+        return self._pts[2:]
+
+    @property
+    def interval(self) -> tuple[float, float]:
+        return self._t0, self._t1
+
+    domain = interval
+
+    @property
+    def degree(self) -> int:
+        return 3
+
+    @property
+    def dim(self) -> int:
+        return int(self._pts.shape[1])
+
+    def __repr__(self) -> str:
+        return f"<HermiteSegment dim={self.dim} interval=[{self._t0:g}, {self._t1:g}]>"
+
+    def _check(self, t: ArrayLike, extrapolate: bool) -> FloatArray:
+        u = as_float_array(t, "t")
+        if not extrapolate and u.size and (u.min() < self._t0 or u.max() > self._t1):
+            bad = u.min() if u.min() < self._t0 else u.max()
+            raise DomainError(
+                f"t = {fmt(bad)} lies outside the interval [{fmt(self._t0)}, {fmt(self._t1)}];"
+                " pass extrapolate=True to evaluate beyond it"
+            )
+        return u
+
+    def __call__(self, t: ArrayLike, *, extrapolate: bool = False) -> FloatArray:
+        return self.evaluate(t, extrapolate=extrapolate)
+
+    def evaluate(self, t: ArrayLike, *, extrapolate: bool = False) -> FloatArray:
+        """Points from the seed's blending terms, shape ``t.shape + (dim,)``."""
+        u = self._check(t, extrapolate)
+        return blending_functions(u, self._t0, self._t1) @ self._pts
+
+    def derivatives(self, t: ArrayLike, n: int = 1, *, side: Literal["right", "left"] = "right",
+                    extrapolate: bool = False) -> FloatArray:
+        """Derivatives of orders 0..n, shape ``t.shape + (n + 1, dim)`` (``side`` is moot)."""
+        n = as_count(n, "n")
+        u = self._check(t, extrapolate)
+        rows = [blending_functions(u, self._t0, self._t1, k) @ self._pts for k in range(n + 1)]
+        return np.stack(rows, axis=-2)
+
+    def to_bezier(self) -> BezierCurve:
+        """The exact cubic Bezier form on the same interval."""
+        p0, p1, d0, d1 = self._pts
+        h = (self._t1 - self._t0) / 3.0
+        ctrl = np.array([p0, p0 + h * d0, p1 - h * d1, p1])
+        return BezierCurve._fast(ctrl, None, self._t0, self._t1)
+
+    def to_bspline(self) -> BSplineCurve:
+        """The exact clamped single-span cubic :class:`~splinecad.BSplineCurve`."""
+        return self.to_bezier().to_bspline()
+
+
+def _as_parameters(parameters: ArrayLike, count: int) -> FloatArray:
+    t = as_float_array(parameters, "parameters")
+    if t.ndim != 1 or t.size != count:
+        raise ParameterError(
+            f"parameters must have one value per point ({count}), got shape {t.shape}"
+        )
+    d = np.diff(t)
+    if (d <= 0).any():
+        i = int(np.argmax(d <= 0))
+        raise ParameterError(
+            f"parameters must be strictly increasing: parameters[{i + 1}] = {fmt(t[i + 1])}"
+            f" <= parameters[{i}] = {fmt(t[i])}"
+        )
+    return t
+
+
+def bezier_control_points(points: FloatArray, tangents: FloatArray,
+                          parameters: FloatArray) -> FloatArray:
+    """Public-internal: (N, 4, dim) Bezier control points of each Hermite segment."""
+    h = (np.diff(parameters) / 3.0)[:, None]
+    out = np.empty((points.shape[0] - 1, 4, points.shape[1]))
+    out[:, 0] = points[:-1]
+    out[:, 1] = points[:-1] + h * tangents[:-1]
+    out[:, 2] = points[1:] - h * tangents[1:]
+    out[:, 3] = points[1:]
+    return out
+
+
+def double_knot_curve(points: FloatArray, tangents: FloatArray,
+                      parameters: FloatArray) -> BSplineCurve:
+    """Public-internal: the C1 cubic with double interior knots (inputs already valid)."""
+    bez = bezier_control_points(points, tangents, parameters)
+    n_seg = bez.shape[0]
+    ctrl = np.concatenate([bez[:1, 0], bez[:, 1:3].reshape(2 * n_seg, -1), bez[-1:, 3]])
+    t = parameters
+    knots = np.concatenate([np.full(4, t[0]), np.repeat(t[1:-1], 2), np.full(4, t[-1])])
+    return BSplineCurve._fast(ctrl, knots, 3)
+
+
+def hermite_spline(points: ArrayLike, tangents: ArrayLike,
+                   parameters: ArrayLike) -> BSplineCurve:
+    """The piecewise cubic Hermite spline through ``points`` with ``tangents``.
+
+    Parameters
+    ----------
+    points : (N + 1, dim) array_like
+        At least two points.
+    tangents : (N + 1, dim) array_like
+        The derivative of the curve with respect to its parameter at each point.
+    parameters : (N + 1,) array_like
+        Strictly increasing parameter values, ``curve(parameters[i]) == points[i]``.
+
+    Returns
+    -------
+    BSplineCurve
+        An exact clamped cubic with every interior parameter a double knot
+        (C1; the Bezier points of each segment are its control points).
+
+    Raises
+    ------
+    InterpolationError, ParameterError, TangentError, DimensionError, NonFiniteError
+
+    Examples
+    --------
+    >>> c = hermite_spline([[0, 0], [1, 1], [2, 0]], [[1, 1], [1, 0], [1, -1]], [0, 1, 2])
+    >>> c.knots
+    array([0., 0., 0., 0., 1., 1., 2., 2., 2., 2.])
+    >>> c.derivatives(1.0, 1, side="left")[1], c.derivatives(1.0, 1)[1]
+    (array([1., 0.]), array([1., 0.]))
+    """
+    pts = _as_points(points, "points")
+    if pts.shape[0] < 2:
+        raise InterpolationError(f"points must hold at least 2 points, got {pts.shape[0]}")
+    tan = as_float_array(tangents, "tangents")
+    if tan.shape != pts.shape:
+        raise TangentError(
+            f"tangents must have the shape of points {pts.shape}, got shape {tan.shape}"
+        )
+    t = _as_parameters(parameters, pts.shape[0])
+    return double_knot_curve(pts, tan, t)

@@ -1,0 +1,402 @@
+"""C2 cubic interpolation: the seed's tridiagonal system for the tangents.
+
+With parameters ``t_0 < ... < t_N``, ``dt_i = t_i+1 - t_i`` and chord slopes
+``s_i = (P_i+1 - P_i) / dt_i``, C2 continuity of the Hermite segments at every
+interior ``t_i`` gives the seed's system for the tangents ``P'_i``::
+
+    dt_i P'_i-1 + 2 (dt_i-1 + dt_i) P'_i + dt_i-1 P'_i+1 = 3 (dt_i s_i-1 + dt_i-1 s_i)
+
+(``d (N - 1)`` equations for ``d (N + 1)`` unknowns).  One end condition at each
+end closes it; "periodic" closes it cyclically instead.  The system is solved in
+O(N) with a banded LU (:func:`scipy.linalg.solve_banded`), and for "periodic"
+with the Sherman–Morrison correction of the cyclic corners.
+
+The result is an exact clamped cubic :class:`~splinecad.BSplineCurve` with a
+simple knot at every interior parameter (C2), whose parameter is the
+interpolation parameter: ``curve(t_i) == P_i``.  The de Boor points are the
+blossoms ``f(t_i-1, t_i, t_i+1) = P_i + (dt_i - dt_i-1)/3 P'_i - dt_i-1 dt_i/6 P''_i``
+of the Hermite data.
+
+Examples
+--------
+>>> import numpy as np
+>>> from splinecad import interpolate_cubic
+>>> pts = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0], [3.0, 1.0]])
+>>> c = interpolate_cubic(pts, parameters="uniform")
+>>> c.knots
+array([0., 0., 0., 0., 1., 2., 3., 3., 3., 3.])
+>>> bool(np.allclose(c([0.0, 1.0, 2.0, 3.0]), pts))
+True
+>>> bool(np.abs(c.derivatives(0.0, 2)[2]).max() < 1e-12)   # natural end
+True
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._inputs import as_float_array, check_finite, fmt
+from .bspline import BSplineCurve
+from .errors import DimensionError, InterpolationError, ParameterError, TangentError
+
+__all__ = ["interpolate_cubic", "point_parameters", "END_CONDITIONS", "MIN_POINTS"]
+
+FloatArray = NDArray[np.float64]
+EndCondition = Literal["clamped", "natural", "chord", "parabolic", "not-a-knot", "periodic"]
+ParameterMethod = Literal["uniform", "chord", "centripetal"]
+EndSpec = EndCondition | tuple[EndCondition, EndCondition]
+
+END_CONDITIONS = ("clamped", "natural", "chord", "parabolic", "not-a-knot", "periodic")
+#: The fewest points each end condition needs.
+MIN_POINTS = {"clamped": 2, "natural": 2, "chord": 2, "parabolic": 3, "not-a-knot": 4,
+              "periodic": 3}
+
+
+def _as_points(points: ArrayLike) -> FloatArray:
+    pts = as_float_array(points, "points", finite=False)
+    if pts.ndim != 2 or pts.shape[1] < 1:
+        raise DimensionError(
+            f"points must have shape (n, dim), e.g. [[x0, y0], [x1, y1], ...]; got shape"
+            f" {pts.shape}"
+        )
+    check_finite(pts, "points")
+    return pts
+
+
+def _chords(pts: FloatArray, closed: bool) -> FloatArray:
+    """Chord lengths (closing chord last when ``closed``); zero chords refused."""
+    d = np.diff(pts, axis=0)
+    if closed:
+        d = np.concatenate([d, pts[:1] - pts[-1:]])
+    lengths = np.sqrt(np.einsum("ij,ij->i", d, d))
+    zero = lengths == 0.0
+    if zero.any():
+        i = int(np.argmax(zero))
+        if closed and i == pts.shape[0] - 1:
+            raise InterpolationError(
+                f"points[{i}] repeats points[0] (a zero closing chord); a closed curve closes"
+                " by itself, so give each point once and do not repeat the first at the end"
+            )
+        raise InterpolationError(
+            f"consecutive points must differ: points[{i + 1}] = points[{i}] ="
+            f" {pts[i].tolist()} (a zero chord)"
+        )
+    return lengths
+
+
+def point_parameters(points: ArrayLike, method: ParameterMethod | ArrayLike = "chord", *,
+                     closed: bool = False) -> FloatArray:
+    """Parameters for interpolating ``points``: uniform, chord length or centripetal.
+
+    ``"uniform"`` gives ``0, 1, ..., N``; ``"chord"`` the cumulative chord
+    lengths from 0; ``"centripetal"`` the cumulative square roots of the chord
+    lengths.  With ``closed`` the closing chord back to ``points[0]`` adds one
+    more value (the parameter where the curve closes).  An array is validated
+    and returned as float64.
+
+    Examples
+    --------
+    >>> point_parameters([[0, 0], [3, 4], [3, 5]])
+    array([0., 5., 6.])
+    >>> point_parameters([[0, 0], [4, 0], [4, 1]], "centripetal", closed=True)
+    array([0.        , 2.        , 3.        , 5.03054318])
+    """
+    pts = _as_points(points)
+    count = pts.shape[0] + (1 if closed else 0)
+    chords = _chords(pts, closed)
+    if isinstance(method, str):
+        if method == "uniform":
+            return np.arange(count, dtype=np.float64)
+        if method == "chord":
+            steps = chords
+        elif method == "centripetal":
+            steps = np.sqrt(chords)
+        else:
+            raise ParameterError(
+                "parameters must be 'uniform', 'chord', 'centripetal' or an increasing array;"
+                f" got {method!r}"
+            )
+        out = np.empty(count)
+        out[0] = 0.0
+        np.cumsum(steps, out=out[1:])
+        return out
+    t = as_float_array(method, "parameters")
+    if t.ndim != 1 or t.size != count:
+        what = "one per point plus the closing parameter" if closed else "one per point"
+        raise ParameterError(
+            f"parameters must have {count} values ({what}; {pts.shape[0]} points), got shape"
+            f" {t.shape}"
+        )
+    d = np.diff(t)
+    if (d <= 0).any():
+        i = int(np.argmax(d <= 0))
+        raise ParameterError(
+            f"parameters must be strictly increasing: parameters[{i + 1}] = {fmt(t[i + 1])}"
+            f" <= parameters[{i}] = {fmt(t[i])}"
+        )
+    return t
+
+
+def _parse_end(end: object) -> tuple[str, str]:
+    if isinstance(end, str):
+        pair: tuple[object, object] = (end, end)
+    elif isinstance(end, Sequence) and len(end) == 2:
+        pair = (end[0], end[1])
+    else:
+        raise InterpolationError(
+            f"end must be one of {', '.join(END_CONDITIONS)} or a (start, end) pair; got {end!r}"
+        )
+    for e in pair:
+        if e not in END_CONDITIONS:
+            raise InterpolationError(
+                f"end must be one of {', '.join(END_CONDITIONS)}; got {e!r}"
+            )
+    start, stop = str(pair[0]), str(pair[1])
+    if (start == "periodic") != (stop == "periodic"):
+        raise InterpolationError(f"'periodic' applies to both ends at once; got end={end!r}")
+    return start, stop
+
+
+def _parse_tangents(tangents: Any, ends: tuple[str, str],
+                    dim: int) -> list[FloatArray | None]:
+    clamped = [e == "clamped" for e in ends]
+    if tangents is None:
+        if any(clamped):
+            raise TangentError(
+                "end='clamped' needs tangents=(start, end), the derivatives with respect to the"
+                " parameter at the first and last point"
+            )
+        return [None, None]
+    if not any(clamped):
+        raise TangentError(
+            f"tangents are used only with end='clamped', but end={ends[0]!r}/{ends[1]!r};"
+            " pass end='clamped' to prescribe the end tangents"
+        )
+    if isinstance(tangents, np.ndarray) or not isinstance(tangents, Sequence):
+        pair = as_float_array(tangents, "tangents")
+        if pair.ndim != 2 or pair.shape[0] != 2:
+            raise TangentError(
+                f"tangents must be a (start, end) pair of shape (2, {dim}), got shape {pair.shape}"
+            )
+        items: list[Any] = [pair[0], pair[1]]
+    else:
+        if len(tangents) != 2:
+            raise TangentError(
+                f"tangents must be a (start, end) pair, got {len(tangents)} entries"
+            )
+        items = [tangents[0], tangents[1]]
+    out: list[FloatArray | None] = []
+    for k, (item, is_clamped) in enumerate(zip(items, clamped)):
+        which = ("start", "end")[k]
+        if item is None:
+            if is_clamped:
+                raise TangentError(f"the {which} is clamped but tangents[{k}] is None")
+            out.append(None)
+            continue
+        if not is_clamped:
+            raise TangentError(
+                f"tangents[{k}] is given but the {which} condition is {ends[k]!r}, not"
+                " 'clamped'; pass None there"
+            )
+        v = as_float_array(item, f"tangents[{k}]")
+        if v.shape != (dim,):
+            raise TangentError(
+                f"tangents[{k}] must have shape ({dim},) like the points, got shape {v.shape}"
+            )
+        out.append(v)
+    return out
+
+
+def _end_row(cond: str, dt0: float, dt1: float, s0: FloatArray, s1: FloatArray,
+             tangent: FloatArray | None) -> tuple[float, float, FloatArray]:
+    """(coefficient of the end tangent, of its neighbour, right-hand side) at the start.
+
+    ``dt0``/``s0`` belong to the end span, ``dt1``/``s1`` to the next one.  The
+    end of the curve uses the same rows on the reversed data.
+    """
+    if cond == "clamped":
+        assert tangent is not None
+        return 1.0, 0.0, tangent
+    if cond == "chord":
+        return 1.0, 0.0, s0
+    if cond == "parabolic":  # the parabola through the first three points (Bessel)
+        return 1.0, 0.0, s0 - (s1 - s0) * (dt0 / (dt0 + dt1))
+    if cond == "natural":  # X''(t_0) = 0
+        return 2.0, 1.0, 3.0 * s0
+    # not-a-knot: X''' continuous at t_1, with the t_1 equation eliminated
+    d = dt0 + dt1
+    return dt1, d, ((3.0 * dt0 + 2.0 * dt1) * dt1 * s0 + dt0 * dt0 * s1) / d
+
+
+def _solve_open(pts: FloatArray, t: FloatArray, ends: tuple[str, str],
+                tans: list[FloatArray | None]) -> FloatArray:
+    from scipy.linalg import solve_banded
+
+    n = pts.shape[0]
+    dt = np.diff(t)
+    s = np.diff(pts, axis=0) / dt[:, None]
+    ab = np.empty((3, n))
+    rhs = np.empty_like(pts)
+    ab[0, 0] = 0.0
+    ab[2, -1] = 0.0
+    if n > 2:
+        ab[0, 2:] = dt[:-1]                   # coefficient of P'_i+1 in row i
+        ab[1, 1:-1] = 2.0 * (dt[:-1] + dt[1:])
+        ab[2, :-2] = dt[1:]                   # coefficient of P'_i-1 in row i
+        rhs[1:-1] = 3.0 * (dt[1:, None] * s[:-1] + dt[:-1, None] * s[1:])
+    one = n == 2  # a single span: the "next" span is the same one
+    d0, e0, r0 = _end_row(ends[0], dt[0], dt[0 if one else 1], s[0], s[0 if one else 1], tans[0])
+    d1, e1, r1 = _end_row(ends[1], dt[-1], dt[-1 if one else -2], s[-1], s[-1 if one else -2],
+                          tans[1])
+    ab[1, 0], ab[0, 1], rhs[0] = d0, e0, r0
+    ab[1, -1], ab[2, -2], rhs[-1] = d1, e1, r1
+    return np.asarray(solve_banded((1, 1), ab, rhs, overwrite_ab=True, overwrite_b=True,
+                                   check_finite=False))
+
+
+def _solve_periodic(pts: FloatArray, t: FloatArray) -> FloatArray:
+    """Tangents of the closed C2 spline: cyclic tridiagonal, Sherman–Morrison."""
+    from scipy.linalg import solve_banded
+
+    n = pts.shape[0]
+    dt = np.diff(t)                                   # dt[i] = t_i+1 - t_i, i = 0..n-1
+    s = (np.roll(pts, -1, axis=0) - pts) / dt[:, None]
+    dt_prev = np.roll(dt, 1)
+    s_prev = np.roll(s, 1, axis=0)
+    diag = 2.0 * (dt_prev + dt)
+    sup = dt_prev                                      # coefficient of P'_i+1 in row i
+    sub = dt                                           # coefficient of P'_i-1 in row i
+    rhs = 3.0 * (dt[:, None] * s_prev + dt_prev[:, None] * s)
+    alpha = sub[0]           # row 0, column n-1
+    beta = sup[-1]           # row n-1, column 0
+    gamma = -diag[0]
+    ab = np.zeros((3, n))
+    ab[0, 1:] = sup[:-1]
+    ab[1] = diag
+    ab[2, :-1] = sub[1:]
+    ab[1, 0] -= gamma
+    ab[1, -1] -= alpha * beta / gamma
+    u = np.zeros((n, 1))
+    u[0, 0] = gamma
+    u[-1, 0] = beta
+    sol = solve_banded((1, 1), ab, np.hstack([rhs, u]), overwrite_ab=True, overwrite_b=True,
+                       check_finite=False)
+    y, z = sol[:, :-1], sol[:, -1]
+    vy = y[0] + (alpha / gamma) * y[-1]
+    vz = z[0] + (alpha / gamma) * z[-1]
+    return np.asarray(y - np.outer(z, vy / (1.0 + vz)))
+
+
+def _de_boor_points(pts: FloatArray, m: FloatArray, dt: FloatArray,
+                    dt_prev: FloatArray, s: FloatArray) -> FloatArray:
+    """``f(t_i-1, t_i, t_i+1)`` for each span start i (Hermite data of span i)."""
+    m0, m1 = m[:-1], m[1:]
+    return (pts + (dt / 3.0)[:, None] * m0
+            - dt_prev[:, None] * (s - (m0 + m1) / 3.0))
+
+
+def interpolate_cubic(points: ArrayLike, *,
+                      parameters: ParameterMethod | ArrayLike = "chord",
+                      end: EndSpec = "natural",
+                      tangents: Sequence[ArrayLike | None] | ArrayLike | None = None
+                      ) -> BSplineCurve:
+    """The C2 cubic spline through ``points`` (the seed's tridiagonal system).
+
+    Parameters
+    ----------
+    points : (N + 1, dim) array_like
+        The points, consecutive ones distinct.  For ``end="periodic"`` the
+        first point is not repeated at the end.
+    parameters : {"chord", "uniform", "centripetal"} or array_like
+        The curve's parameter at each point (see :func:`point_parameters`);
+        an explicit array must be strictly increasing, with one more entry
+        than the points for "periodic" (the parameter where the curve closes).
+    end : str or (str, str)
+        The end condition, one for both ends or a (start, end) pair:
+
+        - ``"clamped"``: the end tangents are ``tangents``;
+        - ``"natural"``: the second derivative vanishes;
+        - ``"chord"``: the end tangent is the first (last) chord's slope
+          ``(P_1 - P_0) / dt_0``;
+        - ``"parabolic"``: the end tangent is that of the parabola through the
+          first (last) three points (Bessel's condition);
+        - ``"not-a-knot"``: the third derivative is continuous at ``t_1``
+          (``t_N-1``);
+        - ``"periodic"``: a closed curve, C2 at the seam as everywhere.
+    tangents : (start, end), optional
+        For "clamped" ends only: derivatives with respect to the parameter,
+        each of shape ``(dim,)`` (``None`` at an end that is not clamped).
+
+    Returns
+    -------
+    BSplineCurve
+        A clamped cubic with knots ``t_0`` (x4), ``t_1, ..., t_N-1``, ``t_N``
+        (x4), or for "periodic" a closed cubic (``BSplineCurve.closed``) whose
+        period knots are the parameters, with a simple seam knot.
+
+    Raises
+    ------
+    InterpolationError
+        Too few points for the end condition, a zero chord, an unknown end.
+    ParameterError
+        Parameters not strictly increasing, of the wrong length, unknown method.
+    TangentError
+        Tangents missing, superfluous or of the wrong shape.
+    NonFiniteError, DimensionError, InputTypeError
+
+    Examples
+    --------
+    >>> sq = interpolate_cubic([[1, 0], [0, 1], [-1, 0], [0, -1]], end="periodic")
+    >>> sq.is_periodic, round(sq.period, 6)
+    (True, 5.656854)
+    >>> d = sq.derivatives(0.0, 2, side="left") - sq.derivatives(0.0, 2)
+    >>> bool(np.abs(d).max() < 1e-12)
+    True
+    """
+    ends = _parse_end(end)
+    pts = _as_points(points)
+    n = pts.shape[0]
+    periodic = ends[0] == "periodic"
+    need = max(MIN_POINTS[ends[0]], MIN_POINTS[ends[1]])
+    if n < need:
+        which = ends[0] if MIN_POINTS[ends[0]] >= MIN_POINTS[ends[1]] else ends[1]
+        raise InterpolationError(
+            f"end={which!r} needs at least {need} points, got {n}"
+        )
+    tans = _parse_tangents(tangents, ends, pts.shape[1])
+    t = point_parameters(pts, parameters, closed=periodic)
+    if periodic:
+        return _periodic_curve(pts, t)
+    m = _solve_open(pts, t, ends, tans)
+    dt = np.diff(t)
+    s = np.diff(pts, axis=0) / dt[:, None]
+    dt_prev = np.concatenate([[0.0], dt[:-1]])
+    inner = _de_boor_points(pts[:-1], m, dt, dt_prev, s)
+    ctrl = np.empty((n + 2, pts.shape[1]))
+    ctrl[0] = pts[0]
+    ctrl[1:-2] = inner
+    ctrl[-2] = pts[-1] - (dt[-1] / 3.0) * m[-1]
+    ctrl[-1] = pts[-1]
+    knots = np.empty(n + 6)
+    knots[:4] = t[0]
+    knots[4:-4] = t[1:-1]
+    knots[-4:] = t[-1]
+    return BSplineCurve._fast(ctrl, knots, 3)
+
+
+def _periodic_curve(pts: FloatArray, t: FloatArray) -> BSplineCurve:
+    n = pts.shape[0]
+    m = _solve_periodic(pts, t)
+    dt = np.diff(t)
+    s = (np.roll(pts, -1, axis=0) - pts) / dt[:, None]
+    d = _de_boor_points(pts, np.vstack([m, m[:1]]), dt, np.roll(dt, 1), s)
+    poles = np.roll(d, 1, axis=0)   # pole j is f(t_j-2, t_j-1, t_j) in OCCT's pairing
+    if n >= 4:
+        return BSplineCurve._closed_fast(poles, t, 3, None)
+    # three points: the closed cubic needs four poles; insert a knot mid-span
+    curve = BSplineCurve._closed_fast(poles, t, 3, None)
+    return curve.insert_knot(0.5 * (t[0] + t[1]))
