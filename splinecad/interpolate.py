@@ -67,12 +67,19 @@ def _as_points(points: ArrayLike) -> FloatArray:
     return pts
 
 
-def _chords(pts: FloatArray, closed: bool) -> FloatArray:
-    """Chord lengths (closing chord last when ``closed``); zero chords refused."""
-    d = np.diff(pts, axis=0)
+def _differences(ptsT: FloatArray, closed: bool) -> FloatArray:
+    """(dim, N) chord vectors of the (dim, N + 1) points (closing chord last if ``closed``)."""
+    n = ptsT.shape[1]
+    diffs = np.empty((ptsT.shape[0], n if closed else n - 1))
+    np.subtract(ptsT[:, 1:], ptsT[:, :-1], out=diffs[:, : n - 1])
     if closed:
-        d = np.concatenate([d, pts[:1] - pts[-1:]])
-    lengths = np.sqrt(np.einsum("ij,ij->i", d, d))
+        np.subtract(ptsT[:, 0], ptsT[:, -1], out=diffs[:, -1])
+    return diffs
+
+
+def _chord_lengths(diffs: FloatArray, pts: FloatArray, closed: bool) -> FloatArray:
+    """Chord lengths; zero chords refused."""
+    lengths = np.sqrt(np.einsum("ij,ij->j", diffs, diffs))
     zero = lengths == 0.0
     if zero.any():
         i = int(np.argmax(zero))
@@ -106,8 +113,14 @@ def point_parameters(points: ArrayLike, method: ParameterMethod | ArrayLike = "c
     array([0.        , 2.        , 3.        , 5.03054318])
     """
     pts = _as_points(points)
+    diffs = _differences(np.ascontiguousarray(pts.T), closed)
+    return _parameters(pts, diffs, method, closed)
+
+
+def _parameters(pts: FloatArray, diffs: FloatArray, method: ParameterMethod | ArrayLike,
+                closed: bool) -> FloatArray:
     count = pts.shape[0] + (1 if closed else 0)
-    chords = _chords(pts, closed)
+    chords = _chord_lengths(diffs, pts, closed)
     if isinstance(method, str):
         if method == "uniform":
             return np.arange(count, dtype=np.float64)
@@ -232,71 +245,84 @@ def _end_row(cond: str, dt0: float, dt1: float, s0: FloatArray, s1: FloatArray,
     return dt1, d, ((3.0 * dt0 + 2.0 * dt1) * dt1 * s0 + dt0 * dt0 * s1) / d
 
 
-def _solve_open(pts: FloatArray, t: FloatArray, ends: tuple[str, str],
+def _solve_open(dt: FloatArray, slopes: FloatArray, ends: tuple[str, str],
                 tans: list[FloatArray | None]) -> FloatArray:
+    """The tangents, (dim, N + 1), from the (dim, N) chord slopes (banded LU)."""
     from scipy.linalg import solve_banded
 
-    n = pts.shape[0]
-    dt = np.diff(t)
-    s = np.diff(pts, axis=0) / dt[:, None]
+    n = dt.size + 1
     ab = np.empty((3, n))
-    rhs = np.empty_like(pts)
+    rhs = np.empty((slopes.shape[0], n))
     ab[0, 0] = 0.0
     ab[2, -1] = 0.0
     if n > 2:
         ab[0, 2:] = dt[:-1]                   # coefficient of P'_i+1 in row i
-        ab[1, 1:-1] = 2.0 * (dt[:-1] + dt[1:])
+        np.add(dt[:-1], dt[1:], out=ab[1, 1:-1])
+        ab[1, 1:-1] *= 2.0
         ab[2, :-2] = dt[1:]                   # coefficient of P'_i-1 in row i
-        rhs[1:-1] = 3.0 * (dt[1:, None] * s[:-1] + dt[:-1, None] * s[1:])
+        inner = rhs[:, 1:-1]
+        np.multiply(slopes[:, :-1], dt[1:], out=inner)
+        inner += slopes[:, 1:] * dt[:-1]
+        inner *= 3.0
     one = n == 2  # a single span: the "next" span is the same one
-    d0, e0, r0 = _end_row(ends[0], dt[0], dt[0 if one else 1], s[0], s[0 if one else 1], tans[0])
-    d1, e1, r1 = _end_row(ends[1], dt[-1], dt[-1 if one else -2], s[-1], s[-1 if one else -2],
-                          tans[1])
-    ab[1, 0], ab[0, 1], rhs[0] = d0, e0, r0
-    ab[1, -1], ab[2, -2], rhs[-1] = d1, e1, r1
-    return np.asarray(solve_banded((1, 1), ab, rhs, overwrite_ab=True, overwrite_b=True,
-                                   check_finite=False))
+    i1, j1 = (0, -1) if one else (1, -2)
+    d0, e0, r0 = _end_row(ends[0], dt[0], dt[i1], slopes[:, 0], slopes[:, i1], tans[0])
+    d1, e1, r1 = _end_row(ends[1], dt[-1], dt[j1], slopes[:, -1], slopes[:, j1], tans[1])
+    ab[1, 0], ab[0, 1], rhs[:, 0] = d0, e0, r0
+    ab[1, -1], ab[2, -2], rhs[:, -1] = d1, e1, r1
+    # rhs.T is Fortran-ordered (N + 1, dim): LAPACK solves it in place
+    sol = solve_banded((1, 1), ab, rhs.T, overwrite_ab=True, overwrite_b=True,
+                       check_finite=False)
+    return np.asarray(sol).T
 
 
-def _solve_periodic(pts: FloatArray, t: FloatArray) -> FloatArray:
-    """Tangents of the closed C2 spline: cyclic tridiagonal, Sherman–Morrison."""
+def _solve_periodic(dt: FloatArray, slopes: FloatArray) -> FloatArray:
+    """Tangents (dim, N) of the closed C2 spline: cyclic tridiagonal, Sherman–Morrison."""
     from scipy.linalg import solve_banded
 
-    n = pts.shape[0]
-    dt = np.diff(t)                                   # dt[i] = t_i+1 - t_i, i = 0..n-1
-    s = (np.roll(pts, -1, axis=0) - pts) / dt[:, None]
+    n = dt.size
+    dim = slopes.shape[0]
     dt_prev = np.roll(dt, 1)
-    s_prev = np.roll(s, 1, axis=0)
     diag = 2.0 * (dt_prev + dt)
-    sup = dt_prev                                      # coefficient of P'_i+1 in row i
-    sub = dt                                           # coefficient of P'_i-1 in row i
-    rhs = 3.0 * (dt[:, None] * s_prev + dt_prev[:, None] * s)
-    alpha = sub[0]           # row 0, column n-1
-    beta = sup[-1]           # row n-1, column 0
+    # row i: dt_i P'_i-1 + diag_i P'_i + dt_i-1 P'_i+1 = 3 (dt_i s_i-1 + dt_i-1 s_i)
+    rhs = np.empty((dim + 1, n))
+    np.multiply(np.roll(slopes, 1, axis=1), dt, out=rhs[:dim])
+    rhs[:dim] += slopes * dt_prev
+    rhs[:dim] *= 3.0
+    alpha = dt[0]            # row 0, column n-1
+    beta = dt_prev[-1]       # row n-1, column 0
     gamma = -diag[0]
-    ab = np.zeros((3, n))
-    ab[0, 1:] = sup[:-1]
+    ab = np.empty((3, n))
+    ab[0, 0] = 0.0
+    ab[0, 1:] = dt_prev[:-1]
     ab[1] = diag
-    ab[2, :-1] = sub[1:]
+    ab[2, :-1] = dt[1:]
+    ab[2, -1] = 0.0
     ab[1, 0] -= gamma
     ab[1, -1] -= alpha * beta / gamma
-    u = np.zeros((n, 1))
-    u[0, 0] = gamma
-    u[-1, 0] = beta
-    sol = solve_banded((1, 1), ab, np.hstack([rhs, u]), overwrite_ab=True, overwrite_b=True,
-                       check_finite=False)
-    y, z = sol[:, :-1], sol[:, -1]
-    vy = y[0] + (alpha / gamma) * y[-1]
-    vz = z[0] + (alpha / gamma) * z[-1]
-    return np.asarray(y - np.outer(z, vy / (1.0 + vz)))
+    rhs[dim] = 0.0
+    rhs[dim, 0] = gamma
+    rhs[dim, -1] = beta
+    sol = np.asarray(solve_banded((1, 1), ab, rhs.T, overwrite_ab=True, overwrite_b=True,
+                                  check_finite=False)).T
+    y, z = sol[:dim], sol[dim]
+    factor = (y[:, 0] + (alpha / gamma) * y[:, -1]) / (1.0 + z[0] + (alpha / gamma) * z[-1])
+    return y - factor[:, None] * z[None, :]
 
 
-def _de_boor_points(pts: FloatArray, m: FloatArray, dt: FloatArray,
-                    dt_prev: FloatArray, s: FloatArray) -> FloatArray:
-    """``f(t_i-1, t_i, t_i+1)`` for each span start i (Hermite data of span i)."""
-    m0, m1 = m[:-1], m[1:]
-    return (pts + (dt / 3.0)[:, None] * m0
-            - dt_prev[:, None] * (s - (m0 + m1) / 3.0))
+def _de_boor_points(ptsT: FloatArray, m: FloatArray, dt: FloatArray, dt_prev: FloatArray,
+                    slopes: FloatArray, out: FloatArray) -> None:
+    """``f(t_i-1, t_i, t_i+1)`` for each span i, from its Hermite data, into ``out``.
+
+    All arrays are (dim, ...) with one column per span; ``m`` has one more.
+    """
+    q = m[:, :-1] + m[:, 1:]
+    q *= 1.0 / 3.0
+    q -= slopes
+    q *= dt_prev
+    np.multiply(m[:, :-1], dt / 3.0, out=out)
+    out += q
+    out += ptsT[:, : dt.size]
 
 
 def interpolate_cubic(points: ArrayLike, *,
@@ -368,35 +394,41 @@ def interpolate_cubic(points: ArrayLike, *,
             f"end={which!r} needs at least {need} points, got {n}"
         )
     tans = _parse_tangents(tangents, ends, pts.shape[1])
-    t = point_parameters(pts, parameters, closed=periodic)
+    ptsT = np.ascontiguousarray(pts.T)
+    diffs = _differences(ptsT, periodic)
+    t = _parameters(pts, diffs, parameters, periodic)
+    dt = t[1:] - t[:-1]
+    slopes = diffs
+    slopes /= dt
     if periodic:
-        return _periodic_curve(pts, t)
-    m = _solve_open(pts, t, ends, tans)
-    dt = np.diff(t)
-    s = np.diff(pts, axis=0) / dt[:, None]
-    dt_prev = np.concatenate([[0.0], dt[:-1]])
-    inner = _de_boor_points(pts[:-1], m, dt, dt_prev, s)
-    ctrl = np.empty((n + 2, pts.shape[1]))
-    ctrl[0] = pts[0]
-    ctrl[1:-2] = inner
-    ctrl[-2] = pts[-1] - (dt[-1] / 3.0) * m[-1]
-    ctrl[-1] = pts[-1]
+        return _periodic_curve(ptsT, t, dt, slopes)
+    m = _solve_open(dt, slopes, ends, tans)
+    ctrlT = np.empty((pts.shape[1], n + 2))
+    ctrlT[:, 0] = ptsT[:, 0]
+    dt_prev = np.empty_like(dt)
+    dt_prev[0] = 0.0
+    dt_prev[1:] = dt[:-1]
+    _de_boor_points(ptsT, m, dt, dt_prev, slopes, ctrlT[:, 1:-2])
+    ctrlT[:, -2] = ptsT[:, -1] - (dt[-1] / 3.0) * m[:, -1]
+    ctrlT[:, -1] = ptsT[:, -1]
     knots = np.empty(n + 6)
     knots[:4] = t[0]
     knots[4:-4] = t[1:-1]
     knots[-4:] = t[-1]
-    return BSplineCurve._fast(ctrl, knots, 3)
+    curve = BSplineCurve.__new__(BSplineCurve)
+    curve._init(np.ascontiguousarray(ctrlT.T), knots, 3, None)  # arrays are fresh: no copy
+    return curve
 
 
-def _periodic_curve(pts: FloatArray, t: FloatArray) -> BSplineCurve:
-    n = pts.shape[0]
-    m = _solve_periodic(pts, t)
-    dt = np.diff(t)
-    s = (np.roll(pts, -1, axis=0) - pts) / dt[:, None]
-    d = _de_boor_points(pts, np.vstack([m, m[:1]]), dt, np.roll(dt, 1), s)
-    poles = np.roll(d, 1, axis=0)   # pole j is f(t_j-2, t_j-1, t_j) in OCCT's pairing
-    if n >= 4:
-        return BSplineCurve._closed_fast(poles, t, 3, None)
-    # three points: the closed cubic needs four poles; insert a knot mid-span
+def _periodic_curve(ptsT: FloatArray, t: FloatArray, dt: FloatArray,
+                    slopes: FloatArray) -> BSplineCurve:
+    n = ptsT.shape[1]
+    m = _solve_periodic(dt, slopes)
+    d = np.empty_like(ptsT)
+    _de_boor_points(ptsT, np.hstack([m, m[:, :1]]), dt, np.roll(dt, 1), slopes, d)
+    poles = np.roll(d, 1, axis=1).T   # pole j is f(t_j-2, t_j-1, t_j) in OCCT's pairing
     curve = BSplineCurve._closed_fast(poles, t, 3, None)
+    if n >= 4:
+        return curve
+    # three points: a closed cubic needs four poles; insert a knot mid-span
     return curve.insert_knot(0.5 * (t[0] + t[1]))
