@@ -73,7 +73,7 @@ def check_finite(arr: FloatArray, name: str) -> None:
         bad = np.argwhere(~np.isfinite(arr))[0]
         index = ", ".join(str(int(i)) for i in bad)
         raise NonFiniteError(
-            f"{name} must be finite; {name}[{index}] = {arr[tuple(bad)]!r}"
+            f"{name} must be finite; {name}[{index}] = {float(arr[tuple(bad)])!r}"
         )
 
 
