@@ -236,6 +236,10 @@ def find_span(knots: ArrayLike, degree: int, u: ArrayLike, *,
 def greville(knots: ArrayLike, degree: int) -> FloatArray:
     """Greville abscissae: averages of ``degree`` consecutive knots.
 
+    Averages of equal knots are that knot exactly, and each average lies
+    within its knots' range (so a Greville point never leaves the support of
+    its basis function by rounding).
+
     Examples
     --------
     >>> greville([0, 0, 0, 1, 1, 1], 2)
@@ -246,8 +250,10 @@ def greville(knots: ArrayLike, degree: int) -> FloatArray:
     n = k.size - p - 1
     if n < 1:
         raise KnotVectorError(f"knots too short for degree {p}: {k.size} entries")
-    c = np.concatenate([[0.0], np.cumsum(k)])
-    return (c[1 + p: n + 1 + p] - c[1: n + 1]) / p
+    window = np.lib.stride_tricks.sliding_window_view(k[1: n + p], p)
+    first = window[:, 0]
+    g = first + (window - first[:, None]).sum(axis=1) / p
+    return np.clip(g, first, window[:, -1])
 
 
 def periodic_extension(period_knots: FloatArray, degree: int, n_control: int) -> FloatArray:
