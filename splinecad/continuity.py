@@ -8,8 +8,9 @@ the curvature vector is continuous as well (G^k is reported up to 2).
 Everything is measured from the left and right limits of the derivatives,
 with tolerances relative to the curve's size: a jump in the k-th derivative
 counts when it exceeds ``tol`` times the larger of the two one-sided
-derivatives and ``size / h**k`` (h the shorter adjacent knot span, so that
-rounding in high derivatives of short spans is not taken for a jump).  Every
+derivatives and ``size k! (rho / h)**k`` (h the shorter adjacent knot span,
+``rho = p max(w) / min(w)``), the natural size of a k-th derivative there, so
+that rounding in high derivatives of short spans is not taken for a jump.  Every
 order up to the degree is compared (up to ``2 p + 1`` for rational curves);
 when all agree the two pieces are the same polynomial (rational) function
 and ``parametric`` is ``math.inf``.
@@ -135,11 +136,21 @@ def _curvature_vector(d1: FloatArray, d2: FloatArray) -> tuple[FloatArray, float
     return k, float(np.linalg.norm(d2)) / sq
 
 
-def _compare(dl: FloatArray, dr: FloatArray, size: float, h: float,
-             tol: float) -> Continuity:
+def _rate(*curves: BSplineCurve) -> float:
+    """``p * max(w) / min(w)``: how fast derivatives of a piece may grow per unit of h."""
+    ratio = 1.0
+    for c in curves:
+        if c.weights is not None:
+            ratio = max(ratio, float(c.weights.max() / c.weights.min()))
+    return max(c.degree for c in curves) * ratio
+
+
+def _compare(dl: FloatArray, dr: FloatArray, size: float, h: float, tol: float,
+             rate: float) -> Continuity:
     orders = dl.shape[0] - 1
     size = size if size > 0 else 1.0
-    base = np.array([size / h**k for k in range(orders + 1)])
+    # a derivative's natural size on a span of length h: rounding is relative to it
+    base = np.array([size * math.factorial(k) * (rate / h) ** k for k in range(orders + 1)])
     nl = np.linalg.norm(dl, axis=1)
     nr = np.linalg.norm(dr, axis=1)
     scale = np.maximum(np.maximum(nl, nr), base)
@@ -221,7 +232,7 @@ def continuity_at(curve: BSplineCurve | _CurveLike, u: float, *,
         _, hr = _span_lengths(c, a)
     else:
         hl, hr = _span_lengths(c, x)
-    return _compare(dl, dr, c.size, min(hl, hr), tol)
+    return _compare(dl, dr, c.size, min(hl, hr), tol, _rate(c))
 
 
 def join_continuity(a: BSplineCurve | _CurveLike, b: BSplineCurve | _CurveLike, *,
@@ -253,7 +264,7 @@ def join_continuity(a: BSplineCurve | _CurveLike, b: BSplineCurve | _CurveLike, 
     dr = cb.derivatives(b0, orders, side="right")
     hl, _ = _span_lengths(ca, a1)
     _, hr = _span_lengths(cb, b0)
-    return _compare(dl, dr, max(ca.size, cb.size), min(hl, hr), tol)
+    return _compare(dl, dr, max(ca.size, cb.size), min(hl, hr), tol, _rate(ca, cb))
 
 
 @dataclass(frozen=True)

@@ -261,8 +261,8 @@ def test_two_points_make_a_line():
 @pytest.mark.occt
 def test_clamped_matches_occt_geomapi_interpolate():
     pytest.importorskip("OCP")
-    from OCP.gp import gp_Pnt, gp_Vec
     from OCP.GeomAPI import GeomAPI_Interpolate
+    from OCP.gp import gp_Pnt, gp_Vec
     from OCP.TColgp import TColgp_HArray1OfPnt
     from OCP.TColStd import TColStd_HArray1OfReal
 
@@ -288,8 +288,8 @@ def test_clamped_matches_occt_geomapi_interpolate():
 @pytest.mark.occt
 def test_occt_periodic_is_only_c1_at_the_seam_ours_is_c2():
     pytest.importorskip("OCP")
-    from OCP.gp import gp_Pnt, gp_Vec
     from OCP.GeomAPI import GeomAPI_Interpolate
+    from OCP.gp import gp_Pnt, gp_Vec
     from OCP.TColgp import TColgp_HArray1OfPnt
     from OCP.TColStd import TColStd_HArray1OfReal
 
