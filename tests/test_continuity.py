@@ -1,0 +1,154 @@
+"""Measured continuity: C^(p - m) at knots of multiplicity m, removable knots, seams,
+G1/G2 beyond C^k (rational circle, reparametrised pieces, zero tangents, cusps), reports."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+from splinecad import BezierCurve, BSplineCurve, continuity_at, join_continuity
+from splinecad.continuity import Continuity, ContinuityReport, continuity_report
+from splinecad.errors import DomainError, SplineError
+
+
+@st.composite
+def curves_with_knots(draw: st.DrawFn):
+    p = draw(st.integers(1, 5))
+    n_inner = draw(st.integers(1, 4))
+    mults = draw(st.lists(st.integers(1, p + 1), min_size=n_inner, max_size=n_inner))
+    values = np.cumsum(draw(hnp.arrays(np.float64, n_inner + 1, elements=st.floats(0.1, 3))))
+    knots = np.concatenate([[0.0] * (p + 1), np.repeat(values[:-1], mults),
+                            [values[-1]] * (p + 1)])
+    n = knots.size - p - 1
+    d = draw(st.integers(1, 3))
+    ctrl = draw(hnp.arrays(np.float64, (n, d), elements=st.floats(-10, 10)))
+    rational = draw(st.booleans())
+    w = draw(hnp.arrays(np.float64, n, elements=st.floats(0.5, 2))) if rational else None
+    return BSplineCurve(ctrl, knots, p, weights=w), values[:-1], mults
+
+
+@given(curves_with_knots())
+def test_measured_at_least_expected(data):
+    curve, values, mults = data
+    p = curve.degree
+    for u, m in zip(values, mults):
+        got = continuity_at(curve, float(u))
+        assert got.parametric >= p - m
+        if p - m >= 0:
+            assert got.geometric >= 0
+
+
+@pytest.mark.parametrize("degree", [1, 2, 3, 4, 5])
+def test_generic_curves_have_exactly_the_expected_continuity(degree):
+    rng = np.random.default_rng(degree)
+    p = degree
+    for m in range(1, p + 2):
+        knots = np.concatenate([[0.0] * (p + 1), [1.0] * m, [2.5] * (p + 1)])
+        ctrl = rng.normal(size=(knots.size - p - 1, 3))
+        for w in (None, rng.uniform(0.5, 2.0, ctrl.shape[0])):
+            c = BSplineCurve(ctrl, knots, p, weights=w)
+            got = continuity_at(c, 1.0)
+            assert got.parametric == p - m
+            assert got.geometric == min(p - m, 2) if p - m >= 0 else got.geometric == -1
+            report = c.continuity_report()
+            assert [(e.u, e.multiplicity, e.expected) for e in report] == [(1.0, m, p - m)]
+
+
+@given(curves_with_knots(), st.floats(0.05, 0.95))
+def test_inserted_knots_are_removable(data, frac):
+    curve, _, _ = data
+    a, b = curve.domain
+    u = a + frac * (b - a)
+    if np.any(np.abs(curve.knots - u) < 1e-6):
+        return
+    refined = curve.insert_knot(u)
+    assert continuity_at(refined, u).parametric == math.inf
+    assert continuity_at(curve, u).parametric == math.inf  # inside a span
+
+
+@pytest.mark.parametrize("seam", [1, 2, 3])
+def test_closed_curve_seam(seam):
+    rng = np.random.default_rng(seam)
+    p = 3
+    n = 7
+    tau = np.concatenate([[0.0] * seam, np.arange(1.0, n - seam + 1), [n - seam + 1.0] * seam])
+    c = BSplineCurve.closed(rng.normal(size=(n, 2)), p, knots=tau)
+    a, b = c.domain
+    for u in (a, b, a + 3 * (b - a)):
+        assert continuity_at(c, u).parametric == p - seam
+    report = c.continuity_report()
+    assert report[0].seam and report[0].multiplicity == seam and report[0].expected == p - seam
+    assert report.parametric == p - seam
+    assert "(seam)" in str(report)
+
+
+def test_rational_circle_is_g2_but_not_c2():
+    s = 2**-0.5
+    ctrl = [[1, 0], [1, 1], [0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1], [1, 0]]
+    w = [1, s, 1, s, 1, s, 1, s, 1]
+    knots = [0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 4]
+    circle = BSplineCurve(ctrl, knots, 2, weights=w)
+    for u in (1.0, 2.0, 3.0):
+        got = continuity_at(circle, u)
+        assert got.parametric == 1 and got.geometric == 2
+    report = circle.continuity_report()
+    assert report.parametric == 1 and report.geometric == 2
+    assert all(e.expected == 0 for e in report)
+
+
+def test_zero_tangent_with_collinear_legs_is_g1():
+    # a cubic with a triple knot whose neighbouring control points coincide with the
+    # joint: the velocity vanishes there, the direction comes from the next derivative
+    ctrl = [[0, 0], [1, 0], [2, 0], [2, 0], [2, 0], [4, 0.0], [5, 1]]
+    c = BSplineCurve(ctrl, [0, 0, 0, 0, 1, 1, 1, 2, 2, 2, 2], 3)
+    np.testing.assert_allclose(c.derivatives(1.0, 1)[1], 0.0, atol=1e-15)
+    got = continuity_at(c, 1.0)
+    assert got.geometric == 1
+    # folding back on itself is a cusp
+    ctrl[5] = [0.0, 0.0]
+    assert continuity_at(BSplineCurve(ctrl, c.knots, 3), 1.0).geometric == 0
+
+
+def test_join_of_reparametrised_pieces():
+    line = BezierCurve([[0.0, 0.0], [1.0, 0.0]])
+    more = BezierCurve([[1.0, 0.0], [3.0, 0.0]])
+    got = join_continuity(line, more)
+    assert got.parametric == 0 and got.geometric == 2
+    same_speed = BezierCurve([[1.0, 0.0], [3.0, 0.0]], interval=(1.0, 3.0))
+    assert join_continuity(line, same_speed).parametric == math.inf
+
+
+def test_str_and_objects():
+    c = BSplineCurve([[0, 0], [1, 1], [2, 0], [3, 1]], [0, 0, 0, 1, 2, 2, 2], 2)
+    got = continuity_at(c, 1.0)
+    assert isinstance(got, Continuity) and str(got) == "C1 G1"
+    assert len(got.jumps) == 3 and got.jumps[0] < 1e-15
+    report = continuity_report(c)
+    assert isinstance(report, ContinuityReport) and len(report) == 1
+    text = str(report)
+    assert "multiplicity" in text and "C1" in text
+    assert str(continuity_at(c, 0.5)) == "C-inf G2"
+    line = BSplineCurve([[0.0], [1.0]], [0, 0, 1, 1], 1)
+    assert str(line.continuity_report()) == "no interior knots: C-inf G2"
+    assert line.continuity_report().parametric == math.inf
+
+
+def test_bad_input():
+    c = BSplineCurve([[0, 0], [1, 1], [2, 0], [3, 1]], [0, 0, 0, 1, 2, 2, 2], 2)
+    with pytest.raises(DomainError, match=r"a < u < b; u = 2, domain \[0, 2\]"):
+        continuity_at(c, 2.0)
+    with pytest.raises(DomainError, match="u = -1"):
+        continuity_at(c, -1.0)
+    with pytest.raises(DomainError, match="finite"):
+        continuity_at(c, math.nan)
+    with pytest.raises(SplineError, match="tol must be a positive"):
+        continuity_at(c, 1.0, tol=0.0)
+    with pytest.raises(SplineError, match="got list"):
+        continuity_at([[0, 0]], 1.0)  # type: ignore[arg-type]
+    with pytest.raises(SplineError, match="same dim"):
+        join_continuity(c, BezierCurve([[2.0], [3.0]]))
