@@ -1,0 +1,54 @@
+"""The checks run on every case, in report order.
+
+Each check takes a :class:`~validation.checks.base.Context` and returns a
+:class:`~validation.checks.base.CheckResult` stating what it measured, its
+tolerance and pass / fail / n/a.
+"""
+
+from __future__ import annotations
+
+import traceback
+from collections.abc import Callable
+
+from ..cases import Case
+from . import continuity, evaluation, families, operations, properties
+from .base import ERROR, TOL, CheckResult, Context
+
+Check = Callable[[Context], CheckResult]
+
+#: Check name -> function, in the order of the report's columns.
+CHECKS: dict[str, Check] = {
+    "eval-random": evaluation.eval_random,
+    "eval-knots": evaluation.eval_knots,
+    "eval-scipy": evaluation.eval_scipy,
+    "continuity": continuity.continuity,
+    "continuity-api": continuity.continuity_api,
+    "clamped-ends": properties.clamped_ends,
+    "convex-hull": properties.convex_hull,
+    "local-control": properties.local_control,
+    "collinear": properties.collinear,
+    "coincident": properties.coincident,
+    "insert-knot": operations.insert_knot,
+    "elevate-degree": operations.elevate_degree,
+    "interpolation": families.interpolation,
+    "family": families.family,
+    "step-roundtrip": operations.step_roundtrip,
+}
+
+__all__ = ["CHECKS", "TOL", "CheckResult", "Context", "run_checks"]
+
+
+def run_checks(case: Case, names: list[str] | None = None) -> list[CheckResult]:
+    """Run the checks (all by default) on one case; an exception becomes an "error" result."""
+    ctx = Context(case)
+    out = []
+    for name in names or list(CHECKS):
+        try:
+            res = CHECKS[name](ctx)
+        except Exception as exc:  # a crash in a check is a finding, not a stop
+            tb = traceback.format_exc(limit=4).strip().splitlines()
+            res = CheckResult(name, ERROR, detail=f"{type(exc).__name__}: {exc}",
+                              extra={"traceback": tb[-6:]})
+        res.check = name
+        out.append(res)
+    return out

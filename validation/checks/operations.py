@@ -1,0 +1,187 @@
+"""Knot insertion and degree elevation vs OCCT (same poles), and the STEP round trip."""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from splinecad import BSplineCurve
+from splinecad import knots as _knots
+from splinecad.errors import SplineError
+
+from .. import occt
+from .base import TOL, CheckResult, Context, FloatArray, not_applicable, result, skipped
+
+
+def _data(c: BSplineCurve) -> tuple[FloatArray, FloatArray, FloatArray | None]:
+    if c.is_periodic:
+        assert c.periodic_knots is not None
+        return c.periodic_control_points, c.periodic_knots, c.periodic_weights
+    return c.control_points, c.knots, c.weights
+
+
+def representation_difference(ctx: Context, mine: BSplineCurve, ref: BSplineCurve) -> float:
+    """Max relative difference of poles, knots and weights (inf when the shapes differ)."""
+    pm, km, wm = _data(mine)
+    pr, kr, wr = _data(ref)
+    if (pm.shape != pr.shape or km.shape != kr.shape or (wm is None) != (wr is None)
+            or mine.degree != ref.degree or mine.is_periodic != ref.is_periodic):
+        return float("inf")
+    d = max(float(np.abs(pm - pr[:, : pm.shape[1]]).max()) / ctx.scale,
+            float(np.abs(km - kr).max()) / max(ctx.length, float(np.abs(km).max())))
+    if wm is not None and wr is not None:
+        d = max(d, float(np.abs(wm - wr).max() / np.abs(wr).max()))
+    return d
+
+
+def geometry_difference(ctx: Context, a: BSplineCurve, b: BSplineCurve) -> float:
+    """Max relative distance between two curves at random parameters and the knots."""
+    u = np.concatenate([ctx.random_parameters("geometry", 60), ctx.knot_values()])
+    u = u[u < ctx.b]
+    pa = a(u)
+    pb = b(u)[:, : pa.shape[1]]
+    return float(np.linalg.norm(pa - pb, axis=-1).max() / ctx.scale)
+
+
+def _describe(c: BSplineCurve) -> str:
+    flat = c.periodic_knots if c.is_periodic else c.knots
+    assert flat is not None
+    _, m = _knots.multiplicities(flat)
+    return f"degree {c.degree}, {len(_data(c)[0])} poles, mults {m.tolist()}"
+
+
+def _compare_with_occt(ctx: Context, name: str, what: str, mine: BSplineCurve, handle: Any,
+                       moved: float, detail: str) -> CheckResult:
+    """splinecad's result vs OCCT's: OCCT's geometry, then the same poles/knots/weights.
+
+    OCCT's own geometry change (its curve before vs after the operation) is
+    measured too; where OCCT changed its own curve, that is an OCCT
+    discrepancy and splinecad is judged on its own geometry only.
+    """
+    u = np.concatenate([ctx.random_parameters("geometry", 60), ctx.knot_values()])
+    u = u[u < ctx.b]
+    d = ctx.curve.dim
+    after = occt.derivatives(handle, u)[:, 0, :d]
+    before = occt.derivatives(ctx.occ, u)[:, 0, :d]
+    occ_self = float(np.linalg.norm(after - before, axis=-1).max() / ctx.scale)
+    if occ_self > TOL:
+        res = result(name, moved, "max relative geometry change of splinecad's result",
+                     count=u.size, detail=detail + f"; geometry change {moved:.1e}")
+        res.occt_discrepancy = (f"OCCT's {what} changed its own curve by {occ_self:.3e} of"
+                                f" the size ({_describe(ctx.curve)})")
+        res.occt_figure = occ_self
+        return res
+    geo = float(np.linalg.norm(mine(u) - after, axis=-1).max() / ctx.scale)
+    ref = occt.back(handle, d)
+    rep = representation_difference(ctx, mine, ref)
+    if not np.isfinite(rep):
+        detail += f"; OCCT {_describe(ref)}"
+    elif rep > TOL and geo <= TOL:
+        detail += "; same geometry as OCCT but splinecad.occ.from_occ reads other poles"
+    return result(name, max(rep, geo, moved),
+                  f"max relative difference of poles/knots/weights and geometry vs OCCT {what}",
+                  count=len(_data(mine)[0]),
+                  detail=detail + f"; vs OCCT geometry {geo:.1e}, poles {rep:.1e},"
+                                  f" own change {moved:.1e}")
+
+
+def insert_knot(ctx: Context) -> CheckResult:
+    """splinecad insert_knot vs OCCT InsertKnot: the same knots, poles and weights."""
+    name = "insert-knot"
+    c = ctx.curve
+    rng = ctx.rng(name)
+    p = c.degree
+    inner, mults = ctx.interior_knots()
+    limit = p  # what OCCT can hold at an interior knot (and at a closed curve's seam)
+    choices = [(float(u), int(m)) for u, m in zip(inner, mults) if m < limit]
+    if choices and rng.random() < 0.5:
+        u, current = choices[int(rng.integers(0, len(choices)))]
+    else:
+        u, current = float(rng.uniform(ctx.a + 0.1 * ctx.length, ctx.b - 0.1 * ctx.length)), 0
+    times = int(rng.integers(1, max(limit - current, 1) + 1))
+    mine = c.insert_knot(u, times)
+    moved = geometry_difference(ctx, c, mine)
+    detail = f"u = {u:.6g} x{times}; splinecad {_describe(mine)}"
+    if ctx.occ is None:
+        return result(name, moved, "max relative geometry change after insertion",
+                      count=1, detail=f"{detail}; OCCT n/a ({ctx.occ_reason})")
+    try:
+        handle = occt.insert_knot(c, u, times)
+    except SplineError as exc:  # an OCCT limit the bridge reports before calling OCCT
+        return result(name, moved, "max relative geometry change after insertion", count=1,
+                      detail=f"{detail}; OCCT n/a: {exc}")
+    return _compare_with_occt(ctx, name, "InsertKnot", mine, handle, moved, detail)
+
+
+def elevate_degree(ctx: Context) -> CheckResult:
+    """splinecad elevate_degree vs OCCT IncreaseDegree (same poles).
+
+    splinecad clamps an unclamped curve first; OCCT is given the same clamped
+    curve, since its IncreaseDegree fails on unclamped non-periodic curves
+    (Standard_OutOfRange, or poles inconsistent with the knots; probed on 7.9.3).
+    """
+    name = "elevate-degree"
+    c = ctx.curve
+    mine = c.elevate_degree(1)
+    moved = geometry_difference(ctx, c, mine)
+    detail = f"splinecad {_describe(mine)}"
+    if ctx.occ is None or c.degree + 1 > occt.OCCT_MAX_DEGREE:
+        why = ctx.occ_reason or f"degree {c.degree + 1} > OCCT's maximum 25"
+        return result(name, moved, "max relative geometry change after elevation", count=1,
+                      detail=f"{detail}; OCCT n/a ({why})")
+    base = c if (c.is_clamped or c.is_periodic) else c.clamped()
+    handle = occt.increase_degree(base, c.degree + 1)
+    if base is not c:
+        detail += "; OCCT given the clamped form"
+    return _compare_with_occt(ctx, name, "IncreaseDegree", mine, handle, moved, detail)
+
+
+def step_roundtrip(ctx: Context) -> CheckResult:
+    """write_step then read_step: bit-identical knots, poles and weights."""
+    name = "step-roundtrip"
+    fns = occt.step_functions()
+    if fns is None:
+        return skipped(name, "not available yet: splinecad.step.write_step/read_step")
+    if ctx.occ is None:
+        return not_applicable(name, str(ctx.occ_reason))
+    write_step, read_step = fns
+    c = ctx.curve
+    with tempfile.TemporaryDirectory(prefix="splinecad-step-") as tmp:
+        path = Path(tmp) / "case.step"
+        write_step([c], path)
+        try:  # a clamped closed curve must come back as written, not re-periodized
+            items = read_step(path, periodic=c.is_periodic)
+        except TypeError:
+            items = read_step(path)
+    curves = [occt.curve_of(it) for it in items]
+    if len(curves) != 1:
+        res = result(name, float("inf"), "curves read back", count=len(curves))
+        res.detail = f"wrote 1 curve, read {len(curves)}"
+        return res
+    back = curves[0]
+    if back.dim != c.dim:
+        back = _trim_dim(back, c.dim)
+    if c.is_periodic and not back.is_periodic:
+        # STEP has no periodic flag: the curve comes back un-periodized
+        geo = geometry_difference(ctx, c, back)
+        return result(name, geo, "max relative geometry difference after the round trip",
+                      count=1, detail="periodic curve read back as a non-periodic one")
+    rep = representation_difference(ctx, c, back)
+    if c.is_periodic:
+        # STEP stores closed curves un-periodized; read_step re-periodizes them, which
+        # recomputes the poles: the battery's tolerance applies, not bit-exactness
+        return result(name, rep, "max relative difference of poles/knots/weights after STEP"
+                      " (re-periodized)", count=len(_data(c)[0]),
+                      detail="periodic: STEP holds it un-periodized")
+    return result(name, rep, "max relative difference of poles/knots/weights after STEP",
+                  tol=0.0, count=len(_data(c)[0]), detail="bit-exact expected")
+
+
+def _trim_dim(c: BSplineCurve, dim: int) -> BSplineCurve:
+    if c.is_periodic:
+        return BSplineCurve.closed(c.periodic_control_points[:, :dim], c.degree,
+                                   knots=c.periodic_knots, weights=c.periodic_weights)
+    return BSplineCurve(c.control_points[:, :dim], c.knots, c.degree, weights=c.weights)
