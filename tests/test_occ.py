@@ -181,16 +181,19 @@ def exact_derivatives(c: BSplineCurve, u: float, nd: int, side: str = "right") -
 OCCT_WORST = 1e-5
 
 
-def _check_agreement(c: BSplineCurve, t: np.ndarray, side: str = "right", nd: int = 3) -> None:
+def _check_agreement(c: BSplineCurve, t: np.ndarray, side: str = "right", nd: int = 3,
+                     orders: tuple[int, ...] | None = None) -> None:
     ours = c.derivatives(t, nd, side=side)  # type: ignore[arg-type]
     theirs = occ.occ_derivatives(c, t, nd, side=side)  # type: ignore[arg-type]
     assert ours.shape == theirs.shape == t.shape + (nd + 1, c.dim)
-    scales = np.array(derivative_scales(c, nd))
-    err = np.abs(ours - theirs).max(axis=-1) / scales  # (len(t), nd + 1)
+    keep = list(range(nd + 1)) if orders is None else list(orders)
+    ours, theirs = ours[:, keep], theirs[:, keep]
+    scales = np.array(derivative_scales(c, nd))[keep]
+    err = np.abs(ours - theirs).max(axis=-1) / scales  # (len(t), len(keep))
     bad = np.flatnonzero((err > 1e-12).any(axis=1))
     worst = bad[np.argsort(err[bad].max(axis=1))[-3:]]  # the three worst decide
     for j in worst:
-        exact = exact_derivatives(c, float(t[j]), nd, side)
+        exact = exact_derivatives(c, float(t[j]), nd, side)[keep]
         mine = np.abs(ours[j] - exact).max(axis=-1) / scales
         occt = np.abs(theirs[j] - exact).max(axis=-1) / scales
         assert (mine <= 1e-12).all(), (t[j], mine, occt, c)
