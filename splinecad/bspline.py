@@ -377,9 +377,15 @@ class BSplineCurve:
         if "coef" not in cache and self._degree <= HORNER_MAX_DEGREE:
             from . import _kernels
 
-            cache["coef"] = _kernels.span_polynomials(self._knots, cache["bp"], cache["bpidx"],
-                                                      self._hom, self._degree)
-            cache["invh"] = 1.0 / np.diff(cache["bp"])
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                coef = _kernels.span_polynomials(self._knots, cache["bp"], cache["bpidx"],
+                                                 self._hom, self._degree)
+                invh = 1.0 / np.diff(cache["bp"])
+            # very short spans (h ~ 1e-100) overflow C^(k)(u) ~ h^-k in the power
+            # basis: such curves use the de Boor kernel, which has no such scaling
+            finite = bool(np.isfinite(coef).all() and np.isfinite(invh).all())
+            cache["coef"] = coef if finite else None
+            cache["invh"] = invh if finite else None
         return cache
 
     def _prepare_parameters(self, t: ArrayLike, side: Side,

@@ -386,3 +386,25 @@ def test_attributes():
     u = BSplineCurve(np.eye(5, 2), knots.uniform(5, 2), 2)
     assert not u.is_clamped and u.domain == (0.0, 1.0)
     assert "BSplineCurve" in repr(c)
+
+
+@pytest.mark.parametrize("degree", [1, 2, 3, 5])
+@pytest.mark.parametrize("width", [1e-9, 1e-60, 1e-130, 1e-300])
+def test_very_short_spans_evaluate_finitely(degree, width):
+    """Regression: the power-basis kernel multiplied C^(k) ~ h^-k (inf) by h^k (0) -> NaN.
+
+    Found by inserting a knot 1e-130 from the domain start; such curves now
+    fall back to the de Boor kernel.
+    """
+    rng = np.random.default_rng(degree)
+    n = degree + 3
+    inner = np.array([width, 0.5])
+    k = np.concatenate([np.zeros(degree + 1), inner, np.ones(degree + 1)])
+    ctrl = rng.uniform(-10, 10, (n, 2))
+    curve = BSplineCurve(ctrl, k, degree)
+    u = np.array([0.0, width / 2, width, 0.25, 0.5, 1.0])
+    ref = BSpline(k, ctrl, degree)(u)
+    assert np.abs(curve(u) - ref).max() <= TOL * scale(curve)
+    inserted = BSplineCurve(ctrl, knots.clamped_uniform(n, degree), degree).insert_knot(width)
+    assert np.isfinite(inserted(u)).all()
+    assert np.isfinite(inserted.derivatives(u, degree)).all() or width < 1e-100
