@@ -145,16 +145,27 @@ def _rate(*curves: BSplineCurve) -> float:
     return max(c.degree for c in curves) * ratio
 
 
-def _compare(dl: FloatArray, dr: FloatArray, size: float, h: float, tol: float,
-             rate: float) -> Continuity:
+def _size(*curves: BSplineCurve) -> tuple[float, float]:
+    """The largest control-polygon size and the largest coordinate magnitude."""
+    size = max(c.size for c in curves)
+    magnitude = max(float(np.abs(c.control_points).max()) for c in curves)
+    return size, magnitude
+
+
+def _compare(dl: FloatArray, dr: FloatArray, sizes: tuple[float, float], h: float,
+             tol: float, rate: float) -> Continuity:
     orders = dl.shape[0] - 1
-    size = size if size > 0 else 1.0
-    # a derivative's natural size on a span of length h: rounding is relative to it
-    base = np.array([size * math.factorial(k) * (rate / h) ** k for k in range(orders + 1)])
+    size, magnitude = sizes
+    # a k-th derivative's natural size on a span of length h, k! (rate / h)^k times the
+    # curve's size; rounding in it is about eps times that with the coordinates' magnitude,
+    # which matters only when the curve is tiny compared with its distance from the origin
+    growth = np.array([math.factorial(k) * (rate / h) ** k for k in range(orders + 1)])
+    noise = 64 * np.finfo(float).eps * magnitude * growth
     nl = np.linalg.norm(dl, axis=1)
     nr = np.linalg.norm(dr, axis=1)
-    scale = np.maximum(np.maximum(nl, nr), base)
-    scale[0] = size
+    scale = np.maximum.reduce([nl, nr, size * growth, noise / tol])
+    scale[0] = max(size, noise[0] / tol)
+    scale[scale == 0] = 1.0
     jumps = np.linalg.norm(dl - dr, axis=1) / scale
     bad = np.flatnonzero(jumps > tol)
     parametric: int | float = math.inf if bad.size == 0 else int(bad[0]) - 1
@@ -172,7 +183,7 @@ def _compare(dl: FloatArray, dr: FloatArray, size: float, h: float, tol: float,
                     kl, sl = _curvature_vector(dl[1], dl[2])
                     kr, sr = _curvature_vector(dr[1], dr[2])
                     kscale = max(float(np.linalg.norm(kl)), float(np.linalg.norm(kr)),
-                                 sl, sr, 1.0 / size)
+                                 sl, sr, 1.0 / scale[0])
                     curvature_jump = float(np.linalg.norm(kl - kr)) / kscale
                     if curvature_jump <= tol:
                         geometric = 2
@@ -232,7 +243,7 @@ def continuity_at(curve: BSplineCurve | _CurveLike, u: float, *,
         _, hr = _span_lengths(c, a)
     else:
         hl, hr = _span_lengths(c, x)
-    return _compare(dl, dr, c.size, min(hl, hr), tol, _rate(c))
+    return _compare(dl, dr, _size(c), min(hl, hr), tol, _rate(c))
 
 
 def join_continuity(a: BSplineCurve | _CurveLike, b: BSplineCurve | _CurveLike, *,
@@ -264,7 +275,7 @@ def join_continuity(a: BSplineCurve | _CurveLike, b: BSplineCurve | _CurveLike, 
     dr = cb.derivatives(b0, orders, side="right")
     hl, _ = _span_lengths(ca, a1)
     _, hr = _span_lengths(cb, b0)
-    return _compare(dl, dr, max(ca.size, cb.size), min(hl, hr), tol, _rate(ca, cb))
+    return _compare(dl, dr, _size(ca, cb), min(hl, hr), tol, _rate(ca, cb))
 
 
 @dataclass(frozen=True)
