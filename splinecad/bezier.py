@@ -171,6 +171,9 @@ class BezierCurve:
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError(f"BezierCurve is immutable; cannot set {name!r}")
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (_rebuild, (self._ctrl, self._weights, (self._a, self._b)))
+
     # -- attributes -------------------------------------------------------------------
     @property
     def control_points(self) -> FloatArray:
@@ -394,6 +397,11 @@ class BezierCurve:
         piece = pieces[0]
         a, b = piece.domain
         return cls._fast(piece.control_points, piece.weights, a, b)
+
+
+def _rebuild(ctrl: FloatArray, weights: FloatArray | None,
+             interval: tuple[float, float]) -> BezierCurve:
+    return BezierCurve(ctrl, weights=weights, interval=interval)
 
 
 def _end_derivative_leg(curve: BezierCurve, at_end: bool) -> tuple[FloatArray, float]:

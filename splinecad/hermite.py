@@ -139,6 +139,10 @@ class HermiteSegment:
     def __setattr__(self, name: str, value: object) -> None:
         raise AttributeError(f"HermiteSegment is immutable; cannot set {name!r}")
 
+    def __reduce__(self) -> tuple[object, ...]:
+        p0, p1, d0, d1 = self._pts
+        return (_rebuild_segment, (p0, p1, d0, d1, self._t0, self._t1))
+
     @property
     def points(self) -> FloatArray:
         """(2, dim): the end points."""
@@ -202,6 +206,11 @@ class HermiteSegment:
     def to_bspline(self) -> BSplineCurve:
         """The exact clamped single-span cubic :class:`~splinecad.BSplineCurve`."""
         return self.to_bezier().to_bspline()
+
+
+def _rebuild_segment(p0: FloatArray, p1: FloatArray, d0: FloatArray, d1: FloatArray,
+                     t0: float, t1: float) -> HermiteSegment:
+    return HermiteSegment(p0, p1, d0, d1, t0=t0, t1=t1)
 
 
 def _as_parameters(parameters: ArrayLike, count: int) -> FloatArray:

@@ -221,6 +221,14 @@ def test_immutable_and_read_only_inputs():
     np.testing.assert_array_equal(b.control_points, before)
 
 
+def test_pickle_round_trip():
+    import pickle
+
+    c = BezierCurve([[0.0, 0.0], [1.0, 3.0], [4.0, 1.0]], weights=[1, 3, 1], interval=(1, 2))
+    back = pickle.loads(pickle.dumps(c))
+    assert back == c and hash(back) == hash(c)
+
+
 def test_bad_input():
     with pytest.raises(DegreeError, match="at least 2 control points.*got 1"):
         BezierCurve([[0.0, 0.0]])

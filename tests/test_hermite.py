@@ -140,6 +140,15 @@ def test_read_only_inputs_unchanged():
         seg.foo = 1  # type: ignore[attr-defined]
 
 
+def test_pickle_round_trip():
+    import pickle
+
+    seg = HermiteSegment([0.0, 1.0], [1.0, 0.0], [1.0, 1.0], [0.0, 2.0], t0=1.0, t1=3.0)
+    back = pickle.loads(pickle.dumps(seg))
+    np.testing.assert_array_equal(back.derivatives(2.0, 3), seg.derivatives(2.0, 3))
+    assert back.interval == (1.0, 3.0)
+
+
 def test_bad_input():
     pts = [[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]]
     tans = [[1.0, 1.0], [1.0, 0.0], [1.0, -1.0]]
