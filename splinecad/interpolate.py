@@ -362,7 +362,9 @@ def interpolate_cubic(points: ArrayLike, *,
     BSplineCurve
         A clamped cubic with knots ``t_0`` (x4), ``t_1, ..., t_N-1``, ``t_N``
         (x4), or for "periodic" a closed cubic (``BSplineCurve.closed``) whose
-        period knots are the parameters, with a simple seam knot.
+        period knots are the parameters, with a simple seam knot (for three
+        points one more knot, mid-way along the first span, gives the four
+        control points a closed cubic needs).
 
     Raises
     ------
