@@ -9,24 +9,42 @@ import numpy as np
 
 from .. import occt
 from .base import TOL, CheckResult, Context, FloatArray, not_applicable, relative_errors, result
+from .exact import exact_derivatives
 
 ORDERS = 3
+
+
+def _per_sample(ctx: Context, mine: FloatArray, ref: FloatArray) -> FloatArray:
+    """Per sample: the worst relative error over the orders."""
+    d = mine.shape[2]
+    diff = np.linalg.norm(mine - ref[..., :d], axis=-1) / ctx.magnitudes(mine.shape[1] - 1)
+    return np.asarray(diff.max(axis=1))
+
+
+def exact_arbiter(ctx: Context, u: FloatArray, side: str, mine: FloatArray,
+                  other: FloatArray, n_points: int = 3) -> tuple[float, float]:
+    """At the worst disagreements: (splinecad vs exact, other vs exact), relative."""
+    worst = np.argsort(_per_sample(ctx, mine, other))[::-1][:n_points]
+    exact = np.stack([exact_derivatives(ctx.curve, float(u[i]), ORDERS, side) for i in worst])
+    e_mine = relative_errors(ctx, mine[worst], exact)
+    e_other = relative_errors(ctx, other[worst][..., : ctx.curve.dim], exact)
+    return float(e_mine.max()), float(e_other.max())
 
 
 def _versus_occt(ctx: Context, name: str, quantity: str, groups: list[tuple[FloatArray, str]]
                  ) -> CheckResult:
     """Compare D0..D3 with OCCT on each (parameters, side) group.
 
-    Where OCCT disagrees beyond the tolerance, scipy's BSpline (an oracle
-    independent of both) decides: if splinecad agrees with scipy and OCCT does
-    not, the figure is splinecad's error vs scipy and OCCT's is reported as an
-    OCCT discrepancy (at high degree OCCT's evaluation loses accuracy; an
-    exact rational-arithmetic de Boor confirmed splinecad to 1e-17 there).
+    Where OCCT disagrees beyond the tolerance, exact rational arithmetic
+    (:mod:`validation.checks.exact`) at the worst parameters decides: if
+    splinecad agrees with the exact values and OCCT does not, OCCT's error is
+    reported as an OCCT discrepancy and the figure is splinecad's error vs
+    the exact values; otherwise the check fails with both figures.
     """
     c = ctx.curve
     worst_occ = np.zeros(ORDERS + 1)
-    worst_sci = np.zeros(ORDERS + 1)
-    occ_vs_sci = np.zeros(ORDERS + 1)
+    exact_mine, exact_occ = 0.0, 0.0
+    arbitrated = False
     count = 0
     for u, side in groups:
         if u.size == 0:
@@ -37,21 +55,26 @@ def _versus_occt(ctx: Context, name: str, quantity: str, groups: list[tuple[Floa
         worst_occ = np.maximum(worst_occ, e)
         count += u.size
         if e.max() > TOL:
-            sci = scipy_derivatives(ctx, u, side)
-            worst_sci = np.maximum(worst_sci, relative_errors(ctx, mine, sci))
-            occ_vs_sci = np.maximum(occ_vs_sci, relative_errors(ctx, ref[..., : c.dim], sci))
+            em, eo = exact_arbiter(ctx, u, side, mine, ref)
+            exact_mine, exact_occ = max(exact_mine, em), max(exact_occ, eo)
+            arbitrated = True
     k = int(np.argmax(worst_occ))
     per = ", ".join(f"{x:.1e}" for x in worst_occ)
-    if worst_occ.max() > TOL and worst_sci.max() <= TOL and occ_vs_sci.max() > TOL:
-        res = result(name, float(worst_sci.max()), quantity.replace("OCCT", "scipy (OCCT off)"),
-                     count=count, detail=f"vs OCCT per order {per}; vs scipy"
-                     f" {worst_sci.max():.1e}")
-        res.occt_discrepancy = (f"OCCT's D{k} differs from splinecad and scipy by"
-                                f" {worst_occ[k]:.3e} (relative) at degree {c.degree}")
+    if not arbitrated:
+        return result(name, float(worst_occ.max()), quantity, count=count,
+                      detail=f"worst order D{k}; per order {per}")
+    exact_note = (f"exact arithmetic at the worst points: splinecad {exact_mine:.1e},"
+                  f" OCCT {exact_occ:.1e}")
+    if exact_mine <= TOL < exact_occ:
+        res = result(name, exact_mine, quantity.replace("vs OCCT", "vs exact (OCCT off)"),
+                     count=count, detail=f"vs OCCT per order {per}; {exact_note}")
+        res.occt_discrepancy = (f"OCCT's D{k} is off by {worst_occ[k]:.3e} (relative) at"
+                                f" degree {c.degree}; {exact_note}")
         res.occt_figure = float(worst_occ.max())
         return res
-    return result(name, float(worst_occ.max()), quantity, count=count,
-                  detail=f"worst order D{k}; per order {per}")
+    res = result(name, float(worst_occ.max()), quantity, count=count,
+                 detail=f"worst order D{k}; per order {per}; {exact_note}")
+    return res
 
 
 def eval_random(ctx: Context) -> CheckResult:
@@ -128,24 +151,27 @@ def eval_scipy(ctx: Context) -> CheckResult:
     right, left = knot_parameters(ctx)
     errs: FloatArray = np.zeros(ORDERS + 1)
     count = 0
+    em, es = 0.0, 0.0
+    arbitrated = False
     for u, side in ((np.concatenate([right, ctx.random_parameters(name)]), "right"),
                     (left, "left")):
+        if u.size == 0:
+            continue
         mine = ctx.curve.derivatives(u, ORDERS, side=side)  # type: ignore[arg-type]
-        errs = np.maximum(errs, relative_errors(ctx, mine, scipy_derivatives(ctx, u, side)))
+        ref = scipy_derivatives(ctx, u, side)
+        e = relative_errors(ctx, mine, ref)
+        if e.max() > TOL:
+            m1, m2 = exact_arbiter(ctx, u, side, mine, ref)
+            em, es, arbitrated = max(em, m1), max(es, m2), True
+        errs = np.maximum(errs, e)
         count += u.size
     quantity = "max relative error of D0..D3 vs scipy BSpline (random, knots both sides)"
-    if errs.max() > TOL and ctx.occ is not None:
-        # a second opinion: where splinecad agrees with OCCT and scipy agrees with neither,
-        # scipy is the one off (its derivatives lose accuracy at nearly coincident knots)
-        u = np.concatenate([right, ctx.random_parameters(name)])
-        mine = ctx.curve.derivatives(u, ORDERS)
-        ref = occt.derivatives(ctx.occ, u)
-        occ_err = relative_errors(ctx, mine, ref)
-        sci_vs_occ = relative_errors(ctx, scipy_derivatives(ctx, u), ref)
-        if occ_err.max() <= TOL and sci_vs_occ.max() > TOL:
-            return result(name, float(occ_err.max()), quantity.replace(
-                "vs scipy BSpline", "vs OCCT (scipy off)"), count=count,
-                detail=f"scipy differs from splinecad and OCCT by {errs.max():.1e}"
-                       f" (D{int(np.argmax(errs))}); splinecad vs OCCT {occ_err.max():.1e}")
+    if arbitrated:
+        note = f"exact arithmetic at the worst points: splinecad {em:.1e}, scipy {es:.1e}"
+        if em <= TOL < es:
+            return result(name, em, quantity.replace("vs scipy BSpline", "vs exact (scipy off)"),
+                          count=count, detail=f"scipy differs by {errs.max():.1e}; {note}")
+        return result(name, float(errs.max()), quantity, count=count,
+                      detail=f"worst order D{int(np.argmax(errs))}; {note}")
     return result(name, float(errs.max()), quantity, count=count,
                   detail=f"worst order D{int(np.argmax(errs))}")

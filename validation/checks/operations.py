@@ -14,6 +14,7 @@ from splinecad.errors import SplineError
 
 from .. import occt
 from .base import TOL, CheckResult, Context, FloatArray, not_applicable, result, skipped
+from .exact import exact_derivatives
 
 
 def _data(c: BSplineCurve) -> tuple[FloatArray, FloatArray, FloatArray | None]:
@@ -55,35 +56,49 @@ def _describe(c: BSplineCurve) -> str:
 
 def _compare_with_occt(ctx: Context, name: str, what: str, mine: BSplineCurve, handle: Any,
                        moved: float, detail: str) -> CheckResult:
-    """splinecad's result vs OCCT's: OCCT's geometry, then the same poles/knots/weights.
+    """splinecad's result vs OCCT's: the same poles/knots/weights, else the geometry.
 
-    OCCT's own geometry change (its curve before vs after the operation) is
-    measured too; where OCCT changed its own curve, that is an OCCT
-    discrepancy and splinecad is judged on its own geometry only.
+    When the representations differ, OCCT's own geometry change (its curve
+    before vs after the operation, both evaluated by OCCT) is measured: where
+    OCCT changed its own curve, that is an OCCT discrepancy and splinecad is
+    judged on its own geometry change only.
     """
-    u = np.concatenate([ctx.random_parameters("geometry", 60), ctx.knot_values()])
-    u = u[u < ctx.b]
     d = ctx.curve.dim
-    after = occt.derivatives(handle, u)[:, 0, :d]
-    before = occt.derivatives(ctx.occ, u)[:, 0, :d]
-    occ_self = float(np.linalg.norm(after - before, axis=-1).max() / ctx.scale)
-    if occ_self > TOL:
-        res = result(name, moved, "max relative geometry change of splinecad's result",
-                     count=u.size, detail=detail + f"; geometry change {moved:.1e}")
-        res.occt_discrepancy = (f"OCCT's {what} changed its own curve by {occ_self:.3e} of"
-                                f" the size ({_describe(ctx.curve)})")
-        res.occt_figure = occ_self
-        return res
-    geo = float(np.linalg.norm(mine(u) - after, axis=-1).max() / ctx.scale)
     ref = occt.back(handle, d)
     rep = representation_difference(ctx, mine, ref)
+    quantity = f"max relative difference of poles/knots/weights vs OCCT {what}"
+    if rep <= TOL:
+        return result(name, max(rep, moved), quantity, count=len(_data(mine)[0]),
+                      detail=detail + f"; same poles as OCCT ({rep:.1e}), own change {moved:.1e}")
+    # the poles differ: which result keeps the geometry?  Decide in exact arithmetic.
+    t = ctx.random_parameters("exact-geometry", 5)
+    exact_in = np.stack([exact_derivatives(ctx.curve, x, 0)[0] for x in t])
+    err_mine = max(float(np.linalg.norm(exact_derivatives(mine, x, 0)[0] - e))
+                   for x, e in zip(t, exact_in)) / ctx.scale
+    err_occt = max(float(np.linalg.norm(exact_derivatives(ref, x, 0)[0][:d] - e))
+                   for x, e in zip(t, exact_in)) / ctx.scale
+    note = (f"exact geometry change: splinecad {err_mine:.1e}, OCCT {err_occt:.1e}")
+    if err_mine <= TOL < err_occt:
+        res = result(name, err_mine, "max relative exact geometry change of splinecad's result",
+                     count=t.size, detail=detail + f"; poles differ from OCCT's by {rep:.1e};"
+                     f" {note}")
+        res.occt_discrepancy = (f"OCCT's {what} result moved the curve by {err_occt:.3e} of the"
+                                f" size (exact arithmetic; {_describe(ctx.curve)})")
+        res.occt_figure = err_occt
+        return res
+    if err_mine <= TOL and err_occt <= TOL:
+        return result(name, rep, quantity, count=len(_data(mine)[0]),
+                      detail=detail + f"; both keep the geometry but the poles differ; {note}")
+    u = np.concatenate([ctx.random_parameters("geometry", 60), ctx.knot_values()])
+    u = u[u < ctx.b]
+    after = occt.derivatives(handle, u)[:, 0, :d]
+    detail += f"; {note}"
+    geo = float(np.linalg.norm(mine(u) - after, axis=-1).max() / ctx.scale)
     if not np.isfinite(rep):
         detail += f"; OCCT {_describe(ref)}"
-    elif rep > TOL and geo <= TOL:
+    elif geo <= TOL:
         detail += "; same geometry as OCCT but splinecad.occ.from_occ reads other poles"
-    return result(name, max(rep, geo, moved),
-                  f"max relative difference of poles/knots/weights and geometry vs OCCT {what}",
-                  count=len(_data(mine)[0]),
+    return result(name, max(rep, geo, moved), quantity, count=len(_data(mine)[0]),
                   detail=detail + f"; vs OCCT geometry {geo:.1e}, poles {rep:.1e},"
                                   f" own change {moved:.1e}")
 
