@@ -320,6 +320,62 @@ def test_occt_periodic_is_only_c1_at_the_seam_ours_is_c2():
     assert ours_jump < TOL * scale < 1e-3 * occ_jump
 
 
+@pytest.mark.occt
+def test_every_family_exports_exactly_to_occt():
+    pytest.importorskip("OCP")
+    from splinecad import BezierCurve, cardinal_spline, hermite_spline
+    from splinecad.occ import occ_derivatives, to_occ
+
+    pts = _walk(7)
+    t = point_parameters(pts)
+    curves = [
+        interpolate_cubic(pts, end="not-a-knot"),
+        interpolate_cubic(pts, end="periodic"),
+        cardinal_spline(pts, 0.2, parameters="centripetal"),
+        cardinal_spline(pts, closed=True),
+        hermite_spline(pts, np.gradient(pts, t, axis=0), t),
+        BezierCurve(pts[:4], weights=[1, 2, 0.5, 1], interval=(1, 3)).to_bspline(),
+    ]
+    for c in curves:
+        geom = to_occ(c)
+        a, b = c.domain
+        u = np.linspace(a, b, 31)
+        for side in ("right", "left"):
+            ours = c.derivatives(u, 2, side=side)
+            occ = occ_derivatives(geom, u, 2, side=side)
+            for k in range(3):
+                scale = max(np.abs(ours[:, k]).max(), c.size)
+                assert np.abs(ours[:, k] - occ[:, k]).max() < TOL * scale
+    # OCCT itself sees our closed interpolant as C2 at the seam
+    closed = curves[1]
+    a, b = closed.domain
+    geom = to_occ(closed)
+    left = occ_derivatives(geom, b, 2, side="left")
+    right = occ_derivatives(geom, a, 2)
+    scale = np.abs(occ_derivatives(geom, np.linspace(a, b, 50), 2)[:, 2]).max()
+    assert np.abs(left[2] - right[2]).max() < TOL * scale
+
+
+@pytest.mark.parametrize("end", ["not-a-knot", "periodic"])
+def test_memory_is_linear(end):
+    import tracemalloc
+
+    rng = np.random.default_rng(8)
+    pts = np.cumsum(rng.uniform(0.5, 1.0, (40_000, 3)), axis=0)
+    pts[:, 2] = np.sin(np.arange(40_000))
+    interpolate_cubic(pts[:10], end=end)  # imports, caches
+    peaks = []
+    for n in (4_000, 40_000):
+        tracemalloc.start()
+        curve = interpolate_cubic(pts[:n], end=end)
+        peaks.append(tracemalloc.get_traced_memory()[1] / n)
+        tracemalloc.stop()
+        del curve
+    # bytes per point: a few dozen doubles, the same at both sizes (no n^2 matrix)
+    assert peaks[1] < 400
+    assert peaks[1] < 1.2 * peaks[0]
+
+
 # -- inputs ------------------------------------------------------------------------------
 def test_read_only_inputs_unchanged():
     pts = _walk()
