@@ -196,6 +196,11 @@ def main(n_points: int = N_POINTS) -> dict[str, Any]:
                                   "max_rel_diff": diff}
         print(f"{name:>11} {ours * 1e3:9.2f} {ref * 1e3:9.2f} {ratio:6.2f} {diff:16.2e}")
 
+    worst = max(v["ratio"] for v in results["cases"].values())
+    worst_diff = max(v["max_rel_diff"] for v in results["cases"].values())
+    print(f"worst ratio {worst:.2f} (target <= 1.0: {'met' if worst <= 1.0 else 'MISSED'});"
+          f" worst difference {worst_diff:.1e} (target <= 1e-12:"
+          f" {'met' if worst_diff <= 1e-12 else 'MISSED'})")
     small = max(n_points // 10, 10)
     peaks = {}
     for n in (small, n_points):
