@@ -311,7 +311,10 @@ def from_occ(curve_or_edge: Any, *, dim: int | None = None) -> BSplineCurve:
     Returns
     -------
     BSplineCurve
-        Closed (periodic) when the OCCT curve is periodic.
+        Closed (periodic) when the OCCT curve is periodic, except for periodic
+        OCCT curves with fewer than ``degree + 1`` poles (which splinecad's
+        closed curves cannot hold): those come back open, as OCCT's
+        ``SetNotPeriodic`` gives them (same geometry, different arrays).
 
     Examples
     --------
@@ -375,6 +378,12 @@ def _from_geom(geom: Any, dim: int | None) -> BSplineCurve:
     check_finite(flat, "knots of the OCCT curve")
     if weights is not None:
         check_finite(weights, "weights of the OCCT curve")
+    if geom.IsPeriodic() and n < degree + 1:
+        # OCCT allows periodic curves with fewer poles than degree + 1 (sweeps make
+        # them); splinecad's closed curves need degree + 1: return the open form
+        work = geom.Copy()
+        work.SetNotPeriodic()
+        return _from_geom(work, dim)
     if geom.IsPeriodic():
         shift = int(mults[0]) - 1  # see _occ_data
         if shift:
