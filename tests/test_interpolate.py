@@ -214,6 +214,28 @@ def test_parabolic_end_tangents(method):
                                _parabola_slope(t[-3:], pts[-3:], t[-1]), rtol=0, atol=1e-12)
 
 
+@given(point_sets(min_points=5), st.sampled_from(METHODS))
+def test_every_end_condition_holds_when_measured(pts, method):
+    t = point_parameters(pts, method)
+    h = np.diff(t).min()
+    size = max(float(np.abs(pts).max()), 1.0)
+    a, b = t[0], t[-1]
+    c = interpolate_cubic(pts, parameters=method, end="chord")
+    np.testing.assert_allclose(c.derivatives(a, 1)[1], (pts[1] - pts[0]) / (t[1] - t[0]),
+                               rtol=0, atol=TOL * size / h)
+    c = interpolate_cubic(pts, parameters=method, end="parabolic")
+    np.testing.assert_allclose(c.derivatives(b, 1)[1], _parabola_slope(t[-3:], pts[-3:], b),
+                               rtol=0, atol=TOL * size / h)
+    c = interpolate_cubic(pts, parameters=method, end="natural")
+    d2 = max(np.abs(c.derivatives(t, 2)[:, 2]).max(), size / h**2)
+    assert np.abs(c.derivatives([a, b], 2)[:, 2]).max() < TOL * d2
+    c = interpolate_cubic(pts, parameters=method, end="not-a-knot")
+    d3 = max(np.abs(c.derivatives(t, 3)[:, 3]).max(), size / h**3)
+    for u in (t[1], t[-2]):
+        jump = c.derivatives(u, 3, side="left")[3] - c.derivatives(u, 3)[3]
+        assert np.abs(jump).max() < TOL * d3
+
+
 def test_parabolic_three_points_is_the_parabola():
     t = np.array([0.0, 0.7, 2.0])
     pts = np.stack([t, 3 * t**2 - t + 1], axis=1)
