@@ -414,13 +414,17 @@ class BSplineCurve:
     def _wrap(self, u: FloatArray, side: Side) -> FloatArray:
         a, b = self.domain
         period = b - a
+        # parameters already inside one period are kept exactly (a + mod(u - a)
+        # rounds them, which moves an inserted knot onto a neighbour)
         if side == "right":
             w = a + np.mod(u - a, period)
             w[w >= b] = a
+            inside = (u >= a) & (u < b)
         else:
             w = b - np.mod(b - u, period)
             w[w <= a] = b
-        return w
+            inside = (u > a) & (u <= b)
+        return np.where(inside, u, w)
 
     def _evaluate(self, u: FloatArray, nd: int, side: Side) -> FloatArray:
         from . import _kernels
