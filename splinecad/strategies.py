@@ -110,7 +110,8 @@ def degrees(min_degree: int = 1, max_degree: int = 5) -> st.SearchStrategy[int]:
 
 @st.composite
 def _domains(draw: Callable[[st.SearchStrategy[Any]], Any]) -> tuple[float, float]:
-    a = draw(st.floats(-2.0, 2.0, allow_nan=False, allow_subnormal=False))
+    # starts on a grid of 1/1024 (no 1e-130-like starts next to a knot at 0)
+    a = draw(st.integers(-2048, 2048)) / 1024.0
     length = draw(st.floats(0.5, 4.0, allow_nan=False))
     return a, a + length
 
@@ -411,7 +412,9 @@ def closed_curves(draw: Callable[[st.SearchStrategy[Any]], Any],
         Multiplicity ``m`` of the seam knot, 1 to ``degree`` (default 1).
     interior_multiplicity : int or strategy, optional
         Multiplicity of one interior knot of the period, 1 to ``degree``
-        (default 1: all interior knots simple).
+        (default 1: all interior knots simple).  Values drawn from a
+        strategy are capped at ``degree``; a fixed value above it raises
+        :class:`hypothesis.errors.InvalidArgument`.
 
     Examples
     --------
@@ -428,6 +431,11 @@ def closed_curves(draw: Callable[[st.SearchStrategy[Any]], Any],
                                                         "seam_multiplicity")
     mi = 1 if interior_multiplicity is None else _draw_int(draw, interior_multiplicity,
                                                            "interior_multiplicity")
+    # multiplicities drawn from strategies are capped at the degree
+    if isinstance(seam_multiplicity, st.SearchStrategy):
+        ms = min(ms, p)
+    if isinstance(interior_multiplicity, st.SearchStrategy):
+        mi = min(mi, p)
     if not (1 <= ms <= p and 1 <= mi <= p):
         raise InvalidArgument(
             f"seam and interior multiplicities must be in [1, degree = {p}], got {ms} and {mi}")
