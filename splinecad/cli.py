@@ -32,7 +32,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="STEP files to audit (default: run the built-in battery)")
     val.add_argument("--seed", type=int, default=0, help="battery seed (default 0)")
     val.add_argument("--cases", type=_positive, default=None, metavar="N",
-                     help="cases per category (default 25)")
+                     help="cases per category (default 30)")
     val.add_argument("--category", action="append", default=None, metavar="NAME",
                      help="only these categories (repeatable or comma-separated; 'c2-*')")
     val.add_argument("--jobs", type=_positive, default=None, metavar="N",

@@ -20,7 +20,7 @@ from .checks import CHECKS, TOL, run_checks
 from .checks.base import ERROR, FAIL, SKIP, CheckResult
 
 #: Cases per category of the default battery (sized for `make validate` < 60 s on 2 cores).
-DEFAULT_CASES = 25
+DEFAULT_CASES = 30
 
 
 @dataclass

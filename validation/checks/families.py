@@ -138,6 +138,14 @@ def _points_and_end(ctx: Context) -> CheckResult:
         t0, t1 = d["tangents"]
         parts["tangents"] = max(np.linalg.norm(da[1] - t0), np.linalg.norm(db[1] - t1)) / max(
             mags[1], float(np.linalg.norm(t0)), float(np.linalg.norm(t1)))
+    elif end == "chord":  # the end tangents are the first and last chords' slopes
+        t0 = (pts[1] - pts[0]) / (t[1] - t[0])
+        t1 = (pts[-1] - pts[-2]) / (t[-1] - t[-2])
+        parts["tangents"] = max(np.linalg.norm(da[1] - t0), np.linalg.norm(db[1] - t1)) / mags[1]
+    elif end == "parabolic":  # the tangents of the parabolas through the end triples
+        t0 = _parabola_slope(t[:3], pts[:3], 0)
+        t1 = _parabola_slope(t[-3:], pts[-3:], 2)
+        parts["tangents"] = max(np.linalg.norm(da[1] - t0), np.linalg.norm(db[1] - t1)) / mags[1]
     elif end == "not-a-knot" and len(pts) >= 4:
         j = []
         for u in (t[1], t[-2]):
@@ -149,6 +157,15 @@ def _points_and_end(ctx: Context) -> CheckResult:
     worst = max(parts.values())
     return result("family", float(worst), f"max relative error: points and the {end!r} end",
                   count=len(pts), detail=", ".join(f"{k} {v:.1e}" for k, v in parts.items()))
+
+
+def _parabola_slope(t: FloatArray, p: FloatArray, at: int) -> FloatArray:
+    """Derivative at t[at] of the quadratic (Lagrange) through three points."""
+    x = t[at]
+    d0 = ((x - t[1]) + (x - t[2])) / ((t[0] - t[1]) * (t[0] - t[2]))
+    d1 = ((x - t[0]) + (x - t[2])) / ((t[1] - t[0]) * (t[1] - t[2]))
+    d2 = ((x - t[0]) + (x - t[1])) / ((t[2] - t[0]) * (t[2] - t[1]))
+    return np.asarray(d0 * p[0] + d1 * p[1] + d2 * p[2])
 
 
 def interpolation(ctx: Context) -> CheckResult:

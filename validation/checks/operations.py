@@ -79,11 +79,22 @@ def _compare_with_occt(ctx: Context, name: str, what: str, mine: BSplineCurve, h
                    for x, e in zip(t, exact_in)) / ctx.scale
     note = (f"exact geometry change: splinecad {err_mine:.1e}, OCCT {err_occt:.1e}")
     if err_mine <= TOL < err_occt:
+        u = np.concatenate([ctx.random_parameters("geometry", 60), ctx.knot_values()])
+        u = u[u < ctx.b]
+        after = occt.derivatives(handle, u)[:, 0, :d]
+        before = occt.derivatives(ctx.occ, u)[:, 0, :d]
+        occ_self = float(np.linalg.norm(after - before, axis=-1).max() / ctx.scale)
+        if occ_self <= TOL:  # OCCT kept its curve: the bridge read OCCT's result wrongly
+            return result(name, err_occt, "max relative exact geometry change of OCCT's result"
+                          " as read by splinecad.occ.from_occ", count=t.size,
+                          detail=detail + f"; OCCT itself kept the curve ({occ_self:.1e}) but"
+                          f" from_occ reads other poles; {note}")
         res = result(name, err_mine, "max relative exact geometry change of splinecad's result",
                      count=t.size, detail=detail + f"; poles differ from OCCT's by {rep:.1e};"
                      f" {note}")
-        res.occt_discrepancy = (f"OCCT's {what} result moved the curve by {err_occt:.3e} of the"
-                                f" size (exact arithmetic; {_describe(ctx.curve)})")
+        res.occt_discrepancy = (f"OCCT's {what} moved the curve by {err_occt:.3e} of the size"
+                                f" (exact arithmetic; OCCT's own evaluation: {occ_self:.1e});"
+                                f" input {_describe(ctx.curve)}")
         res.occt_figure = err_occt
         return res
     if err_mine <= TOL and err_occt <= TOL:
