@@ -397,8 +397,12 @@ def test_insert_knot_matches_splinecad(c: BSplineCurve, frac: float, times: int)
     u = a + frac * (b - a)
     try:
         ours = c.insert_knot(u, times)
+    except SplineError:  # splinecad's own limit (multiplicity): nothing to compare
+        return
+    try:
         theirs = occ.occ_insert_knot(c, u, times)
-    except (OCCTLimitError, SplineError):
+    except OCCTLimitError as exc:  # only OCCT's documented multiplicity limit
+        assert "multiplicity" in str(exc)
         return
     t = np.linspace(a, b, 13)
     assert np.abs(theirs(t) - c(t)).max() <= 1e-12 * c.size
