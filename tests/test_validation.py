@@ -71,7 +71,8 @@ def test_parse_categories() -> None:
 
 # -- checks -----------------------------------------------------------------------------
 @pytest.mark.parametrize("name", ["clamped/2", "periodic/4", "repeated/3", "rational/1",
-                                  "c2-natural/1", "bezier-join/1", "repeated-p+1/2"])
+                                  "c2-natural/1", "bezier-join/1", "repeated-p+1/2",
+                                  "c2-parabolic/2", "c2-periodic/1", "hermite/2", "cardinal/1"])
 def test_checks_state_what_they_measured(name: str) -> None:
     results = run_checks(cases.make_case(name, 0))
     assert [r.check for r in results] == list(CHECKS)
@@ -98,6 +99,17 @@ def test_periodic_seam_is_an_occt_discrepancy_not_a_failure() -> None:
     assert res.status == "pass"
     assert res.occt_discrepancy is not None and "Continuity() = C2" in res.occt_discrepancy
     assert res.occt_figure is not None and res.occt_figure > 1e-3
+
+
+def test_high_degree_occt_error_is_attributed_by_exact_arithmetic() -> None:
+    # at degree 24 OCCT's D0..D3 are off by ~1e-7; exact rational arithmetic shows
+    # splinecad right, so the check passes and reports an OCCT discrepancy
+    case = cases.make_case("degree/4", 0)
+    assert case.curve.degree == 24
+    res = {r.check: r for r in run_checks(case, ["eval-random"])}["eval-random"]
+    assert res.status == "pass" and res.measured is not None and res.measured <= TOL
+    assert res.occt_discrepancy is not None and res.occt_figure is not None
+    assert res.occt_figure > 1e-10
 
 
 def test_a_wrong_evaluation_is_caught(monkeypatch: pytest.MonkeyPatch) -> None:
