@@ -7,7 +7,10 @@ Run: ``python benchmarks/bench_occ.py`` (or through ``benchmarks/run.py``).
    ``Geom_BSplineCurve.D0`` and ``BSplCLib.D0_s`` (raw arrays) called in a
    Python loop (timed on 100,000 parameters and scaled by 10, which is what
    a Python user of OCP pays).  Agreement is checked first.
-2. STEP round trip: random curves (open, rational, closed, magnitudes from
+2. Accuracy by degree: D0..D3 of random clamped curves against 60-digit
+   arithmetic (the oracle of tests/test_occ.py), relative to each
+   derivative's control-polygon scale, for OCCT and splinecad.
+3. STEP round trip: random curves (open, rational, closed, magnitudes from
    1e-3 to 1e3, a few extreme values) written with ``precision="exact"``
    (splinecad) and ``precision="occt"`` (OCCT's default 12-digit writer), read
    back with OCCT's plain ``STEPControl_Reader``; the largest relative change
@@ -151,8 +154,38 @@ def step_rows() -> list[tuple[str, float, str]]:
     return rows
 
 
+def accuracy_rows() -> list[tuple[str, float, str]]:
+    """Worst D0..D3 error / derivative scale vs 60-digit arithmetic, by degree."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+    try:
+        from test_occ import derivative_scales, exact_derivatives
+    except ImportError:
+        return []
+    rng = np.random.default_rng(7)
+    rows = []
+    for p in (3, 10, 15, 20, 25):
+        worst_occ = worst_ours = 0.0
+        for _ in range(3):
+            n = p + 6
+            kv = np.concatenate([[0.0] * (p + 1), np.sort(rng.uniform(0, 1, n - p - 1)),
+                                 [1.0] * (p + 1)])
+            c = BSplineCurve(rng.uniform(-1, 1, (n, 3)), kv, p)
+            t = rng.uniform(0, 1, 6)
+            s = np.array(derivative_scales(c, 3))
+            ex = np.array([exact_derivatives(c, float(x), 3) for x in t])
+            worst_occ = max(worst_occ, float(
+                (np.abs(occ.occ_derivatives(c, t, 3) - ex).max(axis=(0, 2)) / s).max()))
+            worst_ours = max(worst_ours, float(
+                (np.abs(c.derivatives(t, 3) - ex).max(axis=(0, 2)) / s).max()))
+        rows.append((f"degree {p:2d}: max D0..D3 error / scale vs 60 digits:"
+                     f" OCCT {worst_occ:.1e}, splinecad {worst_ours:.1e}", float("nan"), ""))
+    return rows
+
+
 def main() -> None:
-    rows = evaluation_rows() + step_rows()
+    rows = evaluation_rows() + accuracy_rows() + step_rows()
     width = max(len(r[0]) for r in rows)
     print(f"{'case':<{width}}  {'seconds':>10}  ratio")
     for name, seconds, ratio in rows:

@@ -148,7 +148,8 @@ def write_step(curves_or_shapes: Any, path: str | os.PathLike[str], *,
     Parameters
     ----------
     curves_or_shapes : BSplineCurve, shape, or an iterable of them
-        splinecad curves become edges; shapes may be OCCT ``TopoDS_Shape`` or
+        splinecad curves become edges (2-D curves in the plane z = 0: they
+        read back as 3-D curves); shapes may be OCCT ``TopoDS_Shape`` or
         cadquery / build123d objects (anything with a ``.wrapped`` shape).
     path : str or PathLike
         The file to write.  It is written to a temporary file in the same

@@ -285,6 +285,19 @@ def test_periodic_parameters_wrap_like_splinecad() -> None:
     assert np.abs(occ.occ_derivatives(c, t, 1) - c.derivatives(t, 1)).max() <= 1e-12
 
 
+@pytest.mark.xfail(strict=True, reason="core: splinecad's derivatives sum basis derivatives times"
+                   " absolute control points, so their error grows with the distance from the"
+                   " origin (measured: D1 2e-12 * scale at offset 1e4, 1e-9 at 1e6; OCCT 2e-16)")
+def test_derivatives_far_from_the_origin() -> None:
+    rng = np.random.default_rng(11)
+    c = BSplineCurve(rng.uniform(-1, 1, (10, 3)) + 1e4, knots.clamped_uniform(10, 5), 5)
+    t = rng.uniform(0, 1, 10)
+    scales = np.array(derivative_scales(c, 3))
+    exact = np.array([exact_derivatives(c, float(x), 3) for x in t])
+    err = np.abs(c.derivatives(t, 3) - exact).max(axis=(0, 2)) / scales
+    assert (err <= 1e-12).all(), err
+
+
 def test_open_curve_outside_domain() -> None:
     c = BSplineCurve([[0, 0], [1, 1], [2, 0]], [0, 0, 0, 1, 1, 1], 2)
     with pytest.raises(DomainError, match="outside the domain"):
