@@ -254,6 +254,22 @@ def _close_knots(rng: Rng, index: int) -> tuple[BSplineCurve, str, dict[str, Any
     return c, f"knots {gap / (b - a):.0e} x domain apart", {}
 
 
+def _refined(rng: Rng, index: int) -> tuple[BSplineCurve, str, dict[str, Any]]:
+    """A smooth curve refined with many knots of multiplicity degree - 1 (as CAD files hold).
+
+    The geometry stays that of a smooth two-span curve while the control
+    polygon gets dense, so derivatives evaluated from the refined poles cancel
+    heavily: the situation of the corpus's C1 surfaces-of-revolution edges.
+    """
+    p = 3 + index % 6
+    a, b = _domain(rng)
+    base = BSplineCurve(_points(rng, p + 2, 3) * 3.0, np.concatenate(
+        [np.full(p + 1, a), [a + (b - a) * rng.uniform(0.3, 0.7)], np.full(p + 1, b)]), p)
+    extra = np.sort(rng.uniform(a, b, 8 + index % 16))
+    c = base.refine(np.repeat(extra, p - 1))
+    return c, f"smooth curve refined with {extra.size} knots of multiplicity {p - 1}", {}
+
+
 # -- the seed's families ----------------------------------------------------------------
 def _need(module: str) -> Any:
     import importlib
@@ -367,6 +383,7 @@ CATEGORIES: dict[str, Builder] = {
     "degree": _degree,
     "scale": _scale,
     "close-knots": _close_knots,
+    "refined": _refined,
     "hermite": _hermite,
     "bezier-join": _bezier_join,
     "cardinal": _cardinal,
