@@ -20,6 +20,7 @@ True
 
 from __future__ import annotations
 
+import contextlib
 import io
 from collections.abc import Sequence
 
@@ -71,6 +72,9 @@ def render_curve(curve: BSplineCurve, *, window_size: tuple[int, int] = (640, 48
     """
     import pyvista as pv
     from PIL import Image
+
+    with contextlib.suppress(Exception):  # no "bad X server connection" noise off-screen
+        pv.vtk_verbosity("off")
 
     def pad(a: np.ndarray) -> np.ndarray:
         a = np.asarray(a, dtype=np.float64)
