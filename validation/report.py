@@ -1,4 +1,20 @@
-"""The report: summary table (text), ``results.json`` and ``report.html`` with pictures."""
+"""The report: summary table (text), ``results.json`` and ``report.html`` with pictures.
+
+``results.json`` of a battery (``"kind": "battery"``, ``"schema": 1``) holds ``seed``,
+``cases_per_category``, ``categories``, ``checks`` (column order), ``tolerance``, ``jobs``,
+``seconds``, ``passed``, ``headline``; ``summary[category][check]`` with the counts per
+status (``pass``, ``fail``, ``error``, ``n/a``, ``skip``), ``occt_discrepancies``, ``worst``
+(the largest measured figure among pass/fail results), ``worst_case``, ``tolerance`` and
+``status``; the lists ``failures``, ``occt_discrepancies`` and ``skipped`` (each item
+``case``, ``check``, ``text``); and ``cases``: every case's ``name``, ``category``,
+``index``, ``description``, ``curve`` (degree, n_control, dim, rational, periodic, clamped,
+domain, size), ``seconds`` and ``checks`` (each ``check``, ``status``, ``measured``,
+``tolerance``, ``quantity``, ``count``, ``detail``, ``occt_discrepancy``, ``occt_figure``,
+``extra``).  An audit (``"kind": "audit"``) holds ``files``: each ``file``, ``status``
+("ok", "fail" or "error"), ``reason`` and ``curves`` (degree, poles, knots,
+multiplicities, rational, form, domain, size, continuity per knot, agreement per check,
+worst_agreement, warnings, status).
+"""
 
 from __future__ import annotations
 
