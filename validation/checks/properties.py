@@ -156,7 +156,7 @@ def local_control(ctx: Context) -> CheckResult:
                  count=int(changed.size),
                  detail=f"moved P{j}: changed on {changed.size} knot interval(s) (limit d ="
                         f" {limit}); {int((~inside).sum())} samples outside its support")
-    if changed.size > limit * (2 if c.is_periodic else 1):
+    if changed.size > limit:
         res.status = "fail"
         res.detail += "; more intervals changed than d"
     return res
