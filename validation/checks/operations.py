@@ -196,6 +196,19 @@ def step_roundtrip(ctx: Context) -> CheckResult:
         return result(name, geo, "max relative geometry difference after the round trip",
                       count=1, detail="periodic curve read back as a non-periodic one")
     rep = representation_difference(ctx, c, back)
+    if back.is_periodic and not c.is_periodic:
+        # OCCT's STEPControl_Reader turns a geometrically closed clamped curve (STEP
+        # closed_curve = .T.) into a periodic one: other poles, so not bit-exact
+        geo = geometry_difference(ctx, c, back)
+        res = result(name, rep, "max relative difference of poles/knots/weights after STEP",
+                     tol=0.0, count=len(_data(c)[0]),
+                     detail=f"written clamped ({_describe(c)}), read back periodic"
+                            f" ({_describe(back)}); geometry difference {geo:.1e}")
+        res.occt_discrepancy = ("OCCT's STEP reader periodizes a closed clamped B-spline"
+                                f" (geometry kept to {geo:.1e}); splinecad.step.read_step"
+                                " returns that form even with periodic=False")
+        res.occt_figure = geo
+        return res
     if c.is_periodic:
         # STEP stores closed curves un-periodized; read_step re-periodizes them, which
         # recomputes the poles: the battery's tolerance applies, not bit-exactness
