@@ -64,49 +64,18 @@ def _span_search(bp, u, hint, left):
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def _ders_basis(knots, p, span, u, nd, ndu, a, left, right, ders):
-    """A2.3 for one parameter into ders[0..nd, 0..p] (nd <= p)."""
+def _basis_triangle(knots, p, span, u, ndu, left, right):
+    """The A2.2 triangle: ndu[r, j] = N_{span-j+r, j}(u) for every degree j <= p."""
     ndu[0, 0] = 1.0
     for j in range(1, p + 1):
         left[j] = u - knots[span + 1 - j]
         right[j] = knots[span + j] - u
         saved = 0.0
         for r in range(j):
-            ndu[j, r] = right[r + 1] + left[j - r]
-            temp = ndu[r, j - 1] / ndu[j, r]
+            temp = ndu[r, j - 1] / (right[r + 1] + left[j - r])
             ndu[r, j] = saved + right[r + 1] * temp
             saved = left[j - r] * temp
         ndu[j, j] = saved
-    for j in range(p + 1):
-        ders[0, j] = ndu[j, p]
-    for r in range(p + 1):
-        s1 = 0
-        s2 = 1
-        a[0, 0] = 1.0
-        for k in range(1, nd + 1):
-            d = 0.0
-            rk = r - k
-            pk = p - k
-            if r >= k:
-                a[s2, 0] = a[s1, 0] / ndu[pk + 1, rk]
-                d = a[s2, 0] * ndu[rk, pk]
-            j1 = 1 if rk >= -1 else -rk
-            j2 = k - 1 if r - 1 <= pk else p - r
-            for j in range(j1, j2 + 1):
-                a[s2, j] = (a[s1, j] - a[s1, j - 1]) / ndu[pk + 1, rk + j]
-                d += a[s2, j] * ndu[rk + j, pk]
-            if r <= pk:
-                a[s2, k] = -a[s1, k - 1] / ndu[pk + 1, r]
-                d += a[s2, k] * ndu[r, pk]
-            ders[k, r] = d
-            tmp = s1
-            s1 = s2
-            s2 = tmp
-    fac = float(p)
-    for k in range(1, nd + 1):
-        for j in range(p + 1):
-            ders[k, j] *= fac
-        fac *= p - k
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
@@ -130,28 +99,45 @@ def _deboor_chunk(knots, bp, bpidx, ctrl, p, u, nd, left_side, out, start, stop)
     dim = ctrl.shape[1]
     ndp = min(nd, p)
     ndu = np.empty((p + 1, p + 1))
-    a = np.empty((2, p + 1))
     lft = np.empty(p + 1)
     rgt = np.empty(p + 1)
-    ders = np.zeros((ndp + 1, p + 1))
+    nvals = np.empty(p + 1)
+    pk = np.empty((ndp + 1, p + 1, dim))
     hint = 0
     for j in range(start, stop):
         x = u[j]
         hint = _span_search(bp, x, hint, left_side)
         span = bpidx[hint]
-        if ndp == 0:
-            _basis0(knots, p, span, x, lft, rgt, ders[0])
-        else:
-            _ders_basis(knots, p, span, x, ndp, ndu, a, lft, rgt, ders)
-        for k in range(nd + 1):
+        for k in range(ndp + 1, nd + 1):
             for c in range(dim):
                 out[j, k, c] = 0.0
-        for k in range(ndp + 1):
-            for r in range(p + 1):
-                b = ders[k, r]
-                row = span - p + r
+        if ndp == 0:
+            _basis0(knots, p, span, x, lft, rgt, nvals)
+            for c in range(dim):
+                acc = 0.0
+                for r in range(p + 1):
+                    acc += nvals[r] * ctrl[span - p + r, c]
+                out[j, 0, c] = acc
+            continue
+        # C^(k)(u) = sum_r N_{span-p+k+r, p-k}(u) P^(k)_r with the derivative
+        # control points P^(k) built from differences (The NURBS Book eq. 3.8,
+        # A3.3): no cancellation of large coordinates far from the origin.
+        _basis_triangle(knots, p, span, x, ndu, lft, rgt)
+        for r in range(p + 1):
+            for c in range(dim):
+                pk[0, r, c] = ctrl[span - p + r, c]
+        for k in range(1, ndp + 1):
+            for r in range(p - k + 1):
+                f = (p - k + 1) / (knots[span + r + 1] - knots[span - p + r + k])
                 for c in range(dim):
-                    out[j, k, c] += b * ctrl[row, c]
+                    pk[k, r, c] = f * (pk[k - 1, r + 1, c] - pk[k - 1, r, c])
+        for k in range(ndp + 1):
+            q = p - k
+            for c in range(dim):
+                acc = 0.0
+                for r in range(q + 1):
+                    acc += ndu[r, q] * pk[k, r, c]
+                out[j, k, c] = acc
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")

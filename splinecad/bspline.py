@@ -199,8 +199,12 @@ class BSplineCurve:
         extended (unwrapped) arrays, ``n + degree`` points and
         ``n + 2 degree + 1`` knots, so that ``domain`` is one period;
         ``periodic_control_points`` and ``periodic_knots`` hold what was given.
-        Parameters wrap by the period.  The pairing of control points and knots
-        is OpenCASCADE's (``Geom_BSplineCurve`` with ``Periodic=True``).
+        Parameters wrap by the period; at the seam ``u = b`` is ``u = a``
+        (with ``side="left"`` the other way round).  With a simple seam knot
+        (``m = 1``) the pairing of control points and knots is OpenCASCADE's
+        (``Geom_BSplineCurve`` with ``Periodic=True``); with ``m > 1``
+        OpenCASCADE's first pole is ``control_points[m - 1]``, and
+        :mod:`splinecad.occ` rotates the poles accordingly.
 
         Examples
         --------
@@ -401,7 +405,9 @@ class BSplineCurve:
             check_finite(u, "t")
         a, b = self.domain
         if self._periodic:
-            if lo < a or hi > b or (side == "left" and lo <= a):
+            # the seam is one point: u = b is u = a (right limits), and with
+            # side="left", u = a is u = b
+            if lo < a or hi > b or (side == "right" and hi == b) or (side == "left" and lo == a):
                 flat = self._wrap(flat, side)
         elif not extrapolate and (lo < a or hi > b):
             bad = lo if lo < a else hi

@@ -577,8 +577,8 @@ def occ_derivatives(curve: Any, t: ArrayLike, n: int = 0, *,
     side : {"right", "left"}
         Which limit at a knot: OCCT's default is the right one; the left one
         is evaluated with ``LocalDN`` on the span ending at the knot.  As in
-        splinecad, the end of the domain gives the left limit, also for a
-        closed curve (OCCT's own ``D1(last)`` there wraps to the start).
+        splinecad, the end of an open curve's domain gives the left limit;
+        on a closed curve the seam ``u = b`` is ``u = a`` (as OCCT wraps it).
 
     Returns
     -------
@@ -601,9 +601,9 @@ def occ_derivatives(curve: Any, t: ArrayLike, n: int = 0, *,
     shape = u.shape
     flat = u.reshape(-1)
     a, b = twin.domain
-    if twin.is_periodic:  # wrap like splinecad does: only what lies outside [a, b]
+    if twin.is_periodic:  # wrap like splinecad: the seam u = b is u = a (right limits)
         period = b - a
-        out_r = (flat < a) | (flat > b)
+        out_r = (flat < a) | (flat >= b)
         if side == "right" and out_r.any():
             w = a + np.mod(flat[out_r] - a, period)
             w[w >= b] = a
@@ -622,7 +622,7 @@ def occ_derivatives(curve: Any, t: ArrayLike, n: int = 0, *,
     for j, x in enumerate(flat.tolist()):
         # the left limit (and the domain end, as in splinecad) through LocalD* on the span
         # ending at x; OCCT's plain D* would wrap the end of a periodic curve to its start
-        left = side == "left" or x == b
+        left = side == "left" or (x == b and not twin.is_periodic)
         out[j] = _occ_eval_one(geom, x, nd, knots if left else None)
     return np.ascontiguousarray(out[..., :dim]).reshape(shape + (nd + 1, dim))
 

@@ -136,8 +136,6 @@ def test_step_audit_reports_broken_files_and_goes_on(
     assert corpus["curves"] and all("degree" in c for c in corpus["curves"])
 
 
-@pytest.mark.xfail(reason="splinecad's D3 at the corpus's C1 knots is off by up to ~7e-12"
-                   " relative (exact arithmetic; OCCT 2e-15): a core accuracy issue", strict=False)
 def test_step_audit_corpus_is_clean(tmp_path: Path, step_corpus: list[Path]) -> None:
     code = main(["validate", *map(str, step_corpus), "--report", str(tmp_path / "r"),
                  "--no-progress"])

@@ -142,7 +142,9 @@ def exact_derivatives(c: BSplineCurve, u: float, nd: int, side: str = "right") -
     kv = [F(x) for x in c.knots.tolist()]
     x = F(u)
     a, b = c.domain
-    left = side == "left" or u == b
+    if c.is_periodic and side == "right" and u == b:
+        x = F(a)  # the seam: u = b is u = a
+    left = side == "left" or (u == b and not c.is_periodic)
     hom: list[list[F]] = []
     for k in range(nd + 1):
         q = p - k
@@ -285,9 +287,6 @@ def test_periodic_parameters_wrap_like_splinecad() -> None:
     assert np.abs(occ.occ_derivatives(c, t, 1) - c.derivatives(t, 1)).max() <= 1e-12
 
 
-@pytest.mark.xfail(strict=True, reason="core: splinecad's derivatives sum basis derivatives times"
-                   " absolute control points, so their error grows with the distance from the"
-                   " origin (measured: D1 2e-12 * scale at offset 1e4, 1e-9 at 1e6; OCCT 2e-16)")
 def test_derivatives_far_from_the_origin() -> None:
     rng = np.random.default_rng(11)
     c = BSplineCurve(rng.uniform(-1, 1, (10, 3)) + 1e4, knots.clamped_uniform(10, 5), 5)

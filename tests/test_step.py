@@ -280,9 +280,6 @@ def test_corpus_curves_agree_with_occt(step_corpus: list[Path]) -> None:
     assert total > 0
 
 
-@pytest.mark.xfail(strict=True, reason="core: derivatives are sums of basis derivatives times"
-                   " absolute control points, so their error grows with |P| / |k-th differences|;"
-                   " on corpus curves D2/D3 miss 1e-12 * scale by up to ~1.6x (OCCT: ~2e-14)")
 def test_corpus_higher_derivatives_agree_with_occt(step_corpus: list[Path]) -> None:
     rng = np.random.default_rng(0)
     for path in step_corpus:
