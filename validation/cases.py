@@ -240,6 +240,20 @@ def _scale(rng: Rng, index: int) -> tuple[BSplineCurve, str, dict[str, Any]]:
     return c, f"coordinates ~1e{e:+.0f}" if float(e).is_integer() else f"coordinates ~{s:.1e}", {}
 
 
+def _offset(rng: Rng, index: int) -> tuple[BSplineCurve, str, dict[str, Any]]:
+    """A unit-size curve far from the origin (1e2 .. 1e6 away), as parts placed in an assembly.
+
+    Derivatives do not depend on the position: figures relative to the size.
+    """
+    e = 2 + index % 5
+    p = 1 + index % 5
+    n = p + 1 + int(rng.integers(0, 7))
+    direction = rng.normal(size=3)
+    pts = _points(rng, n, 3) + 10.0 ** e * direction / np.linalg.norm(direction)
+    c = BSplineCurve(pts, _clamped(rng, n, p), p, weights=_maybe_weights(rng, n, 0.25))
+    return c, f"unit size, 1e{e} from the origin", {}
+
+
 def _close_knots(rng: Rng, index: int) -> tuple[BSplineCurve, str, dict[str, Any]]:
     """A cluster of nearly coincident knots (gaps 1e-6 .. 1e-12 of the domain)."""
     p = 2 + index % 4
@@ -382,6 +396,7 @@ CATEGORIES: dict[str, Builder] = {
     "rational": _rational,
     "degree": _degree,
     "scale": _scale,
+    "offset": _offset,
     "close-knots": _close_knots,
     "refined": _refined,
     "hermite": _hermite,

@@ -4,8 +4,9 @@ Every figure is relative: point errors are divided by the curve's scale
 (:func:`scale_of`: the larger of ``curve.size`` and the largest absolute control
 point coordinate, since float64 coordinates carry rounding proportional to
 their magnitude), and a derivative of order k by the largest magnitude that
-derivative reaches on the curve's samples (at least ``scale / length**k`` on a
-domain of that length).  The tolerance is :data:`TOL`.
+derivative reaches on the curve's samples (at least ``size / length**k`` on a
+domain of that length: derivatives do not depend on the curve's position).
+The tolerance is :data:`TOL`.
 """
 
 from __future__ import annotations
@@ -159,7 +160,11 @@ class Context:
             left = self.curve.derivatives(u, order, side="left")
             m = np.maximum(np.linalg.norm(right, axis=-1).max(axis=0),
                            np.linalg.norm(left, axis=-1).max(axis=0))
-            floor = self.scale / self.length ** np.arange(order + 1)
+            # derivatives do not depend on where the curve lies: their floor is the
+            # curve's size, the position's magnitude only matters for the points
+            size = max(self.curve.size, np.finfo(float).tiny)
+            floor = size / self.length ** np.arange(order + 1)
+            floor[0] = self.scale
             self._mags = np.maximum(m, floor)
         return self._mags[: order + 1]
 
