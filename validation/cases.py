@@ -279,7 +279,7 @@ def _refined(rng: Rng, index: int) -> tuple[BSplineCurve, str, dict[str, Any]]:
     a, b = _domain(rng)
     base = BSplineCurve(_points(rng, p + 2, 3) * 3.0, np.concatenate(
         [np.full(p + 1, a), [a + (b - a) * rng.uniform(0.3, 0.7)], np.full(p + 1, b)]), p)
-    extra = np.sort(rng.uniform(a, b, 8 + index % 16))
+    extra = _interior(rng, 8 + index % 16, a, b, ratio=10.0)  # well separated, as CAD has
     c = base.refine(np.repeat(extra, p - 1))
     return c, f"smooth curve refined with {extra.size} knots of multiplicity {p - 1}", {}
 
