@@ -89,7 +89,10 @@ def _occt_continuity(ctx: Context, res: CheckResult, u: FloatArray, m: FloatArra
     c = ctx.curve
     p = c.degree
     reported = occt.continuity(ctx.occ)
-    true_global = float(measured.min())  # includes the seam of a closed curve
+    # what the curve is, knot by knot: the measured order, but never below C^(p-m), which
+    # holds mathematically (a measurement below it is splinecad's failure, reported above,
+    # not OCCT's); the seam of a closed curve is included
+    true_global = float(np.maximum(measured, p - m).min())
     guaranteed = float((p - m).min())
     res.extra["occt_continuity"] = str(reported)
     res.extra["measured_global"] = true_global
