@@ -241,33 +241,99 @@ def knot_vectors(draw: Callable[[st.SearchStrategy[Any]], Any], n: IntLike, degr
 
 
 def uniform_knots(n: IntLike, degree: IntLike) -> st.SearchStrategy[FloatArray]:
-    """Unclamped, equally spaced knots (``knot_vectors(..., "uniform")``)."""
+    """Unclamped, equally spaced knots (``knot_vectors(..., "uniform")``).
+
+    Examples
+    --------
+    >>> from hypothesis import given, settings
+    >>> from splinecad import strategies as sst
+    >>> @given(sst.uniform_knots(6, 2))
+    ... @settings(max_examples=5, deadline=None)
+    ... def test_kind(k):
+    ...     assert k.size == 9 and k[0] < k[1] < k[2]
+    >>> test_kind()
+    """
     return knot_vectors(n, degree, "uniform")
 
 
 def clamped_uniform_knots(n: IntLike, degree: IntLike) -> st.SearchStrategy[FloatArray]:
-    """Clamped (open) uniform knots (``knot_vectors(..., "clamped_uniform")``)."""
+    """Clamped (open) uniform knots (``knot_vectors(..., "clamped_uniform")``).
+
+    Examples
+    --------
+    >>> from hypothesis import given, settings
+    >>> from splinecad import strategies as sst
+    >>> @given(sst.clamped_uniform_knots(6, 2))
+    ... @settings(max_examples=5, deadline=None)
+    ... def test_kind(k):
+    ...     assert k[0] == k[2] < k[3]
+    >>> test_kind()
+    """
     return knot_vectors(n, degree, "clamped_uniform")
 
 
 def clamped_knots(n: IntLike, degree: IntLike) -> st.SearchStrategy[FloatArray]:
-    """Clamped, non-uniform knots (``knot_vectors(..., "clamped")``)."""
+    """Clamped, non-uniform knots (``knot_vectors(..., "clamped")``).
+
+    Examples
+    --------
+    >>> from hypothesis import given, settings
+    >>> from splinecad import strategies as sst
+    >>> @given(sst.clamped_knots(6, 3))
+    ... @settings(max_examples=5, deadline=None)
+    ... def test_kind(k):
+    ...     assert k[0] == k[3] and k[-1] == k[-4]
+    >>> test_kind()
+    """
     return knot_vectors(n, degree, "clamped")
 
 
 def unclamped_knots(n: IntLike, degree: IntLike) -> st.SearchStrategy[FloatArray]:
-    """Unclamped, non-uniform knots (``knot_vectors(..., "unclamped")``)."""
+    """Unclamped, non-uniform knots (``knot_vectors(..., "unclamped")``).
+
+    Examples
+    --------
+    >>> from hypothesis import given, settings
+    >>> from splinecad import strategies as sst
+    >>> @given(sst.unclamped_knots(6, 3))
+    ... @settings(max_examples=5, deadline=None)
+    ... def test_kind(k):
+    ...     assert k[0] < k[1]
+    >>> test_kind()
+    """
     return knot_vectors(n, degree, "unclamped")
 
 
 def repeated_knots(n: IntLike, degree: IntLike,
                    multiplicity: IntLike | None = None) -> st.SearchStrategy[FloatArray]:
-    """Clamped knots with a repeated interior knot (``knot_vectors(..., "repeated")``)."""
+    """Clamped knots with a repeated interior knot (``knot_vectors(..., "repeated")``).
+
+    Examples
+    --------
+    >>> from hypothesis import given, settings
+    >>> from splinecad import strategies as sst
+    >>> @given(sst.repeated_knots(6, 2, multiplicity=3))
+    ... @settings(max_examples=5, deadline=None)
+    ... def test_kind(k):
+    ...     assert (k[3:-3] == k[3]).all()
+    >>> test_kind()
+    """
     return knot_vectors(n, degree, "repeated", multiplicity=multiplicity)
 
 
 def nearly_coincident_knots(n: IntLike, degree: IntLike) -> st.SearchStrategy[FloatArray]:
-    """Clamped knots with interior pairs 1e-9 apart (``knot_vectors(..., "nearly_coincident")``)."""
+    """Clamped knots with interior pairs 1e-9 apart (``knot_vectors(..., "nearly_coincident")``).
+
+    Examples
+    --------
+    >>> from hypothesis import given, settings
+    >>> from splinecad import strategies as sst
+    >>> @given(sst.nearly_coincident_knots(6, 2))
+    ... @settings(max_examples=5, deadline=None)
+    ... def test_kind(k):
+    ...     assert min(d for d in k[1:] - k[:-1] if d > 0) < 1e-8
+    >>> test_kind()
+    """
     return knot_vectors(n, degree, "nearly_coincident")
 
 
