@@ -323,3 +323,26 @@ def test_operations_return_new_curves_and_leave_the_original(op):
     out = getattr(c, op)(*args)
     assert out is not c
     assert np.array_equal(c.control_points, before[0]) and np.array_equal(c.knots, before[1])
+
+
+@pytest.mark.parametrize("rational", [False, True])
+def test_operations_at_degree_25(rational):
+    """Degree 25 (OCCT's maximum), explicit: insertion, split, Bezier pieces, elevation."""
+    p = 25
+    rng = np.random.default_rng(25)
+    n = p + 5
+    inner = np.sort(rng.uniform(0.1, 0.9, n - p - 1))
+    k = np.concatenate([np.zeros(p + 1), inner, np.ones(p + 1)])
+    w = rng.uniform(0.2, 5, n) if rational else None
+    c = BSplineCurve(rng.uniform(-10, 10, (n, 3)), k, p, weights=w)
+    assert_same_geometry(c.insert_knot(0.37, 3), c)
+    assert_same_geometry(c.insert_knot(float(inner[1])), c)
+    left, right = c.split(0.55)
+    u = probe(c)
+    assert np.abs(left(u[u <= 0.55]) - c(u[u <= 0.55])).max() <= TOL * scale(c)
+    assert np.abs(right(u[u >= 0.55]) - c(u[u >= 0.55])).max() <= TOL * scale(c)
+    for piece in c.bezier_segments():
+        lo, hi = piece.domain
+        t = np.linspace(lo, hi, 7)[:-1]
+        assert np.abs(piece(t) - c(t)).max() <= TOL * scale(c)
+    assert_same_geometry(c.elevate_degree(), c, limits=False)
