@@ -113,7 +113,7 @@ class BSplineCurve:
     """
 
     __slots__ = ("_ctrl", "_knots", "_degree", "_weights", "_hom", "_periodic",
-                 "_period_knots", "_n_cyclic", "_cache", "__weakref__")
+                 "_period_knots", "_n_cyclic", "_cache", "_center", "__weakref__")
     _ctrl: FloatArray
     _knots: FloatArray
     _degree: int
@@ -123,6 +123,7 @@ class BSplineCurve:
     _period_knots: FloatArray | None
     _n_cyclic: int
     _cache: dict[str, Any]
+    _center: FloatArray
 
     # -- construction -------------------------------------------------------------------
     def __init__(self, control_points: ArrayLike, knots: ArrayLike, degree: int, *,
@@ -151,7 +152,16 @@ class BSplineCurve:
         set_(self, "_knots", readonly(knots))
         set_(self, "_degree", degree)
         set_(self, "_weights", None if weights is None else readonly(weights))
-        hom = ctrl if weights is None else np.hstack([ctrl * weights[:, None], weights[:, None]])
+        # Rational curves are evaluated in homogeneous form about a local origin
+        # (the control polygon's bounding-box centre), so that rational
+        # derivatives do not lose accuracy far from the global origin.
+        if weights is None:
+            center = np.zeros(ctrl.shape[1])
+            hom = ctrl
+        else:
+            center = 0.5 * ctrl.max(axis=0) + 0.5 * ctrl.min(axis=0)
+            hom = np.hstack([(ctrl - center) * weights[:, None], weights[:, None]])
+        set_(self, "_center", center)
         set_(self, "_hom", np.ascontiguousarray(hom))
         set_(self, "_periodic", period_knots is not None)
         set_(self, "_period_knots", None if period_knots is None else readonly(period_knots))
@@ -167,13 +177,19 @@ class BSplineCurve:
                   degree, None if weights is None else np.array(weights, dtype=np.float64))
         return obj
 
-    @classmethod
-    def _from_homogeneous(cls, hom: FloatArray, knots: FloatArray, degree: int,
-                          rational: bool) -> BSplineCurve:
-        if not rational:
-            return cls._fast(hom, knots, degree)
+    def _from_hom(self, hom: FloatArray, knots: FloatArray, degree: int) -> BSplineCurve:
+        """A curve from control points in this curve's homogeneous form."""
+        if self._weights is None:
+            return BSplineCurve._fast(hom, knots, degree)
         w = hom[:, -1]
-        return cls._fast(hom[:, :-1] / w[:, None], knots, degree, w)
+        return BSplineCurve._fast(hom[:, :-1] / w[:, None] + self._center, knots, degree, w)
+
+    def _closed_from_hom(self, hom: FloatArray, tau: FloatArray, degree: int) -> BSplineCurve:
+        """A closed curve from cyclic control points in this curve's homogeneous form."""
+        if self._weights is None:
+            return BSplineCurve._closed_fast(hom, tau, degree, None)
+        w = hom[:, -1]
+        return BSplineCurve._closed_fast(hom[:, :-1] / w[:, None] + self._center, tau, degree, w)
 
     @classmethod
     def closed(cls, control_points: ArrayLike, degree: int, *, knots: ArrayLike | None = None,
@@ -442,6 +458,7 @@ class BSplineCurve:
         if self._weights is not None:
             _kernels.rational_divide(out, self.dim, nd)
             out = out[:, :, : self.dim]
+            out[:, 0, :] += self._center
         return out
 
     def _evaluate_homogeneous(self, u: FloatArray, side: Side) -> FloatArray:
@@ -566,7 +583,7 @@ class BSplineCurve:
         if self._periodic:
             return self._periodic_insert(x, times)
         hom, k = _ops.insert_knot(self._hom, self._knots, p, x, times)
-        return BSplineCurve._from_homogeneous(hom, k, p, self.is_rational)
+        return self._from_hom(hom, k, p)
 
     def _periodic_insert(self, x: float, times: int) -> BSplineCurve:
         p = self._degree
@@ -580,10 +597,7 @@ class BSplineCurve:
             if x == tau[0]:
                 tau = np.append(tau, tau[-1])
             n += 1
-        if self.is_rational:
-            w = hom[:, -1]
-            return BSplineCurve._closed_fast(hom[:, :-1] / w[:, None], tau, p, w)
-        return BSplineCurve._closed_fast(hom, tau, p, None)
+        return self._closed_from_hom(hom, tau, p)
 
     def refine(self, new_knots: ArrayLike) -> BSplineCurve:
         """Insert every value of ``new_knots`` (repeats insert repeatedly).
@@ -633,16 +647,11 @@ class BSplineCurve:
             tau2 = np.repeat(d, m + times)
             n2 = tau2.size - int(m[0] + times)
             ext2 = _knots.periodic_extension(tau2, q, n2)
-            new_hom = _collocate(base, ext2, q, n2)
-            if self.is_rational:
-                w = new_hom[:, -1]
-                return BSplineCurve._closed_fast(new_hom[:, :-1] / w[:, None], tau2, q, w)
-            return BSplineCurve._closed_fast(new_hom, tau2, q, None)
+            return base._closed_from_hom(_collocate(base, ext2, q, n2), tau2, q)
         d, m = _knots.multiplicities(base._knots)
         k2 = np.repeat(d, m + times)
         n2 = k2.size - q - 1
-        new_hom = _collocate(base, k2, q, n2)
-        return BSplineCurve._from_homogeneous(new_hom, k2, q, self.is_rational)
+        return base._from_hom(_collocate(base, k2, q, n2), k2, q)
 
     def split(self, u: float) -> tuple[BSplineCurve, BSplineCurve]:
         """Split at an interior parameter into two clamped curves on [a, u] and [u, b].
@@ -669,9 +678,7 @@ class BSplineCurve:
         first = int(np.searchsorted(k, x, side="left"))
         left_hom, left_k = hom[:first], k[: first + p + 1]
         right_hom, right_k = hom[first:], k[first:]
-        rat = self.is_rational
-        return (BSplineCurve._from_homogeneous(left_hom, left_k, p, rat),
-                BSplineCurve._from_homogeneous(right_hom, right_k, p, rat))
+        return base._from_hom(left_hom, left_k, p), base._from_hom(right_hom, right_k, p)
 
     def bezier_segments(self) -> list[BSplineCurve]:
         """One clamped single-span curve (a Bezier piece) per non-empty knot span.
@@ -688,11 +695,10 @@ class BSplineCurve:
         base = self.clamped()
         p = base._degree
         pieces, breaks = _ops.bezier_control_points(base._hom, base._knots, p)
-        rat = self.is_rational
         out = []
         for hom, a, b in zip(pieces, breaks[:-1], breaks[1:]):
             k = np.concatenate([np.full(p + 1, a), np.full(p + 1, b)])
-            out.append(BSplineCurve._from_homogeneous(hom, k, p, rat))
+            out.append(base._from_hom(hom, k, p))
         return out
 
     def reversed(self) -> BSplineCurve:
@@ -829,7 +835,7 @@ class BSplineCurve:
         n_keep = last - p  # control points up to the one at the last b
         hom, k = hom[:n_keep], k[: n_keep + p + 1].copy()
         k[-1] = b
-        return BSplineCurve._from_homogeneous(np.array(hom), k, p, self.is_rational)
+        return self._from_hom(np.array(hom), k, p)
 
     def continuity_report(self, **kwargs: Any) -> Any:
         """Every interior knot with its multiplicity, expected and measured continuity.
