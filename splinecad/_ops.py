@@ -102,3 +102,4 @@ def bezier_control_points(ctrl: FloatArray, knots: FloatArray, p: int,
         k = int(np.searchsorted(t, a, side="right")) - 1
         pieces.append(c[k - p: k + 1].copy())
     return pieces, breaks
+

@@ -620,10 +620,12 @@ class BSplineCurve:
         """Raise the degree by ``times``, keeping the geometry (and continuity).
 
         Each distinct knot's multiplicity grows by ``times``.  The new control
-        points solve the collocation system at the new Greville abscissae
-        (Schoenberg–Whitney guarantees it is non-singular), which the exactly
-        representable curve satisfies to rounding.  Unclamped non-periodic
-        curves are clamped first.
+        points are blossom values: the elevated curve's blossom is the
+        symmetric average of the original one (elevation by one degree at a
+        time), evaluated by de Boor's algorithm on the widest span under each
+        new basis function, so the result stays accurate at high degrees.
+        Unclamped open curves are clamped first (their elevated knot vector
+        would not keep the domain).
 
         Examples
         --------
@@ -636,22 +638,31 @@ class BSplineCurve:
         True
         """
         times = as_count(times, "times", minimum=0)
-        if times == 0:
-            return self
-        base = self if (self._periodic or self.is_clamped) else self.clamped()
-        q = base._degree + times
+        curve = self if (self._periodic or self.is_clamped) else self.clamped()
+        for _ in range(times):
+            curve = curve._elevate_once()
+        return curve
+
+    def _elevate_once(self) -> BSplineCurve:
+        from . import _kernels
+
+        p = self._degree
+        data = self._eval_data()
         if self._periodic:
-            tau = base._period_knots
+            tau = self._period_knots
             assert tau is not None
             d, m = _knots.multiplicities(tau)
-            tau2 = np.repeat(d, m + times)
-            n2 = tau2.size - int(m[0] + times)
-            ext2 = _knots.periodic_extension(tau2, q, n2)
-            return base._closed_from_hom(_collocate(base, ext2, q, n2), tau2, q)
-        d, m = _knots.multiplicities(base._knots)
-        k2 = np.repeat(d, m + times)
-        n2 = k2.size - q - 1
-        return base._from_hom(_collocate(base, k2, q, n2), k2, q)
+            tau2 = np.repeat(d, m + 1)
+            n2 = tau2.size - int(m[0] + 1)
+            ext2 = _knots.periodic_extension(tau2, p + 1, n2)
+            hom = _kernels.elevate_once(self._hom, self._knots, p, data["bp"], data["bpidx"],
+                                        ext2, n2, self.period or 0.0)
+            return self._closed_from_hom(hom, tau2, p + 1)
+        d, m = _knots.multiplicities(self._knots)
+        k2 = np.repeat(d, m + 1)
+        n2 = k2.size - p - 2
+        hom = _kernels.elevate_once(self._hom, self._knots, p, data["bp"], data["bpidx"], k2, n2)
+        return self._from_hom(hom, k2, p + 1)
 
     def split(self, u: float) -> tuple[BSplineCurve, BSplineCurve]:
         """Split at an interior parameter into two clamped curves on [a, u] and [u, b].
@@ -854,49 +865,6 @@ def _reflect(knots: FloatArray, a: float, b: float) -> FloatArray:
     out[src == a] = b
     out[src == b] = a
     return np.maximum.accumulate(out)
-
-
-def _collocate(curve: BSplineCurve, knots: FloatArray, degree: int, n_new: int) -> FloatArray:
-    """Homogeneous control points on ``knots``/``degree`` reproducing ``curve``.
-
-    For a closed curve ``knots`` is the periodic extension and the ``n_new``
-    cyclic control points are solved for.
-    """
-    from scipy.sparse import csc_array
-    from scipy.sparse.linalg import splu
-
-    from .basis import basis_functions
-
-    q = degree
-    g = _knots.greville(knots, q)
-    periodic = curve.is_periodic
-    rows = n_new
-    gj = g[:rows]
-    # a Greville point sitting at the right end of its basis function's support
-    # (a discontinuity, or the domain end) is collocated with the left limit
-    use_left = gj >= knots[q + 1: q + 1 + rows]
-    if periodic:
-        a, b = curve.domain
-        gj = a + np.mod(gj - a, b - a)
-        use_left = np.zeros(rows, dtype=bool)  # closed curves have no C^-1 knots
-    span_r = _knots.find_span(knots, q, gj, side="right", n_control=knots.size - q - 1)
-    span_l = _knots.find_span(knots, q, gj, side="left", n_control=knots.size - q - 1)
-    span = np.where(use_left, span_l, span_r)
-    vals = basis_functions(knots, q, span, gj)
-    cols = span[:, None] - q + np.arange(q + 1)[None, :]
-    if periodic:
-        cols = cols % n_new
-    mat = csc_array((vals.ravel(), (np.repeat(np.arange(rows), q + 1), cols.ravel())),
-                    shape=(rows, n_new))
-    rhs = np.empty((rows, curve._hom.shape[1]))
-    sides: tuple[tuple[Side, NDArray[np.bool_]], ...] = (("right", ~use_left), ("left", use_left))
-    for side, sel in sides:
-        if sel.any():
-            rhs[sel] = curve._evaluate_homogeneous(gj[sel], side)
-    lu = splu(mat)
-    return np.asarray(lu.solve(rhs))
-
-
 
 
 def _rebuild(ctrl: FloatArray, knots: FloatArray, degree: int,
