@@ -94,57 +94,109 @@ def _basis0(knots, p, span, u, left, right, nvals):
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def _deboor_chunk(knots, bp, bpidx, ctrl, p, u, nd, left_side, out, start, stop):
-    """General kernel on u[start:stop] -> out[j, 0..nd, :] (homogeneous if ctrl has w)."""
+def _local_points(ctrl, wts, p, span, rational, lh):
+    """The span's p + 1 control points; for a rational curve in homogeneous
+    form about the span's first control point (a local origin, so that
+    rational derivatives do not lose accuracy far from the global origin)."""
     dim = ctrl.shape[1]
+    o = span - p
+    for r in range(p + 1):
+        if rational:
+            w = wts[o + r]
+            for c in range(dim):
+                lh[r, c] = (ctrl[o + r, c] - ctrl[o, c]) * w
+            lh[r, dim] = w
+        else:
+            for c in range(dim):
+                lh[r, c] = ctrl[o + r, c]
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _local_derivatives(knots, p, span, x, ndp, lh, ndu, lft, rgt, nvals, pk, hd):
+    """hd[k] = k-th derivative (k <= ndp <= p) at x of sum_r N_{span-p+r} lh[r].
+
+    Orders >= 1 use derivative control points built from differences
+    (The NURBS Book eq. 3.8, A3.3), evaluated with the lower-degree basis
+    functions of the A2.2 triangle: no cancellation of large coordinates.
+    """
+    D = lh.shape[1]
+    if ndp == 0:
+        _basis0(knots, p, span, x, lft, rgt, nvals)
+        for c in range(D):
+            acc = 0.0
+            for r in range(p + 1):
+                acc += nvals[r] * lh[r, c]
+            hd[0, c] = acc
+        return
+    _basis_triangle(knots, p, span, x, ndu, lft, rgt)
+    for r in range(p + 1):
+        for c in range(D):
+            pk[0, r, c] = lh[r, c]
+    for k in range(1, ndp + 1):
+        for r in range(p - k + 1):
+            f = (p - k + 1) / (knots[span + r + 1] - knots[span - p + r + k])
+            for c in range(D):
+                pk[k, r, c] = f * (pk[k - 1, r + 1, c] - pk[k - 1, r, c])
+    for k in range(ndp + 1):
+        q = p - k
+        for c in range(D):
+            acc = 0.0
+            for r in range(q + 1):
+                acc += ndu[r, q] * pk[k, r, c]
+            hd[k, c] = acc
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _finish(hd, nd, rational, origin, binom, out, j):
+    """out[j, 0..nd] from homogeneous derivatives hd (A4.2 for rational curves)."""
+    dim = out.shape[2]
+    if rational:
+        w0 = hd[0, dim]
+        for k in range(nd + 1):
+            for c in range(dim):
+                v = hd[k, c]
+                for i in range(1, k + 1):
+                    v -= binom[k, i] * hd[i, dim] * out[j, k - i, c]
+                out[j, k, c] = v / w0
+        for c in range(dim):
+            out[j, 0, c] += origin[c]
+    else:
+        for k in range(nd + 1):
+            for c in range(dim):
+                out[j, k, c] = hd[k, c]
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _deboor_chunk(knots, bp, bpidx, ctrl, wts, p, u, nd, left_side, binom, out, start, stop):
+    """General kernel on u[start:stop] -> out[j, 0..nd, :dim] (any degree)."""
+    dim = ctrl.shape[1]
+    rational = wts.shape[0] > 0
+    D = dim + 1 if rational else dim
     ndp = min(nd, p)
     ndu = np.empty((p + 1, p + 1))
     lft = np.empty(p + 1)
     rgt = np.empty(p + 1)
     nvals = np.empty(p + 1)
-    pk = np.empty((ndp + 1, p + 1, dim))
+    lh = np.empty((p + 1, D))
+    pk = np.empty((ndp + 1, p + 1, D))
+    hd = np.zeros((nd + 1, D))
     hint = 0
     for j in range(start, stop):
         x = u[j]
         hint = _span_search(bp, x, hint, left_side)
         span = bpidx[hint]
-        for k in range(ndp + 1, nd + 1):
-            for c in range(dim):
-                out[j, k, c] = 0.0
-        if ndp == 0:
-            _basis0(knots, p, span, x, lft, rgt, nvals)
-            for c in range(dim):
-                acc = 0.0
-                for r in range(p + 1):
-                    acc += nvals[r] * ctrl[span - p + r, c]
-                out[j, 0, c] = acc
-            continue
-        # C^(k)(u) = sum_r N_{span-p+k+r, p-k}(u) P^(k)_r with the derivative
-        # control points P^(k) built from differences (The NURBS Book eq. 3.8,
-        # A3.3): no cancellation of large coordinates far from the origin.
-        _basis_triangle(knots, p, span, x, ndu, lft, rgt)
-        for r in range(p + 1):
-            for c in range(dim):
-                pk[0, r, c] = ctrl[span - p + r, c]
-        for k in range(1, ndp + 1):
-            for r in range(p - k + 1):
-                f = (p - k + 1) / (knots[span + r + 1] - knots[span - p + r + k])
-                for c in range(dim):
-                    pk[k, r, c] = f * (pk[k - 1, r + 1, c] - pk[k - 1, r, c])
-        for k in range(ndp + 1):
-            q = p - k
-            for c in range(dim):
-                acc = 0.0
-                for r in range(q + 1):
-                    acc += ndu[r, q] * pk[k, r, c]
-                out[j, k, c] = acc
+        _local_points(ctrl, wts, p, span, rational, lh)
+        _local_derivatives(knots, p, span, x, ndp, lh, ndu, lft, rgt, nvals, pk, hd)
+        _finish(hd, nd, rational, ctrl[span - p], binom, out, j)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def _horner_chunk(bp, invh, coef, u, nd, left_side, out, start, stop):
-    """Power-basis kernel: coef[i, k, c] is the s^k coefficient of span i."""
+def _horner_chunk(bp, invh, coef, origin, u, nd, left_side, rational, binom, out, start, stop):
+    """Power-basis kernel: coef[i, k, c] is the s^k coefficient of span i
+    (homogeneous about origin[i] for rational curves)."""
     p = coef.shape[1] - 1
-    dim = coef.shape[2]
+    D = coef.shape[2]
+    hd = np.zeros((nd + 1, D))
     hint = 0
     for j in range(start, stop):
         x = u[j]
@@ -152,63 +204,80 @@ def _horner_chunk(bp, invh, coef, u, nd, left_side, out, start, stop):
         ih = invh[hint]
         s = (x - bp[hint]) * ih
         if nd == 0:
-            for c in range(dim):
+            for c in range(D):
                 acc = coef[hint, p, c]
                 for k in range(p - 1, -1, -1):
                     acc = acc * s + coef[hint, k, c]
-                out[j, 0, c] = acc
+                hd[0, c] = acc
         else:
             # derivatives by repeated synthetic division (Horner's scheme)
-            for c in range(dim):
+            for c in range(D):
                 for k in range(nd + 1):
-                    out[j, k, c] = 0.0
+                    hd[k, c] = 0.0
                 for k in range(p, -1, -1):
                     kmax = min(nd, p - k)
                     for q in range(kmax, 0, -1):
-                        out[j, q, c] = out[j, q, c] * s + out[j, q - 1, c]
-                    out[j, 0, c] = out[j, 0, c] * s + coef[hint, k, c]
+                        hd[q, c] = hd[q, c] * s + hd[q - 1, c]
+                    hd[0, c] = hd[0, c] * s + coef[hint, k, c]
                 fac = 1.0
                 scale = 1.0
                 for q in range(1, nd + 1):
                     fac *= q
                     scale *= ih
-                    out[j, q, c] *= fac * scale
+                    hd[q, c] *= fac * scale
+        _finish(hd, nd, rational, origin[hint], binom, out, j)
 
 
 @nb.njit(parallel=True, cache=True, nogil=True, error_model="numpy")
-def _deboor_parallel(knots, bp, bpidx, ctrl, p, u, nd, left_side, out, nchunks):
+def _deboor_parallel(knots, bp, bpidx, ctrl, wts, p, u, nd, left_side, binom, out, nchunks):
     m = u.shape[0]
     size = (m + nchunks - 1) // nchunks
     for ci in nb.prange(nchunks):
         start = ci * size
         stop = min(m, start + size)
         if start < stop:
-            _deboor_chunk(knots, bp, bpidx, ctrl, p, u, nd, left_side, out, start, stop)
+            _deboor_chunk(knots, bp, bpidx, ctrl, wts, p, u, nd, left_side, binom, out, start,
+                          stop)
 
 
 @nb.njit(parallel=True, cache=True, nogil=True, error_model="numpy")
-def _horner_parallel(bp, invh, coef, u, nd, left_side, out, nchunks):
+def _horner_parallel(bp, invh, coef, origin, u, nd, left_side, rational, binom, out, nchunks):
     m = u.shape[0]
     size = (m + nchunks - 1) // nchunks
     for ci in nb.prange(nchunks):
         start = ci * size
         stop = min(m, start + size)
         if start < stop:
-            _horner_chunk(bp, invh, coef, u, nd, left_side, out, start, stop)
+            _horner_chunk(bp, invh, coef, origin, u, nd, left_side, rational, binom, out, start,
+                          stop)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def _rational_divide(out, dim, nd, binom):
-    """In place: out[j, k, :dim] homogeneous derivatives -> Cartesian (A4.2)."""
-    m = out.shape[0]
-    for j in range(m):
-        w0 = out[j, 0, dim]
-        for k in range(nd + 1):
-            for c in range(dim):
-                v = out[j, k, c]
-                for i in range(1, k + 1):
-                    v -= binom[k, i] * out[j, i, dim] * out[j, k - i, c]
-                out[j, k, c] = v / w0
+def _span_coefficients(knots, bp, bpidx, ctrl, wts, p, coef, origin):
+    """coef[i, k] = h_i^k / k! * (k-th homogeneous derivative at bp[i]+)."""
+    dim = ctrl.shape[1]
+    rational = wts.shape[0] > 0
+    D = coef.shape[2]
+    ndu = np.empty((p + 1, p + 1))
+    lft = np.empty(p + 1)
+    rgt = np.empty(p + 1)
+    nvals = np.empty(p + 1)
+    lh = np.empty((p + 1, D))
+    pk = np.empty((p + 1, p + 1, D))
+    hd = np.zeros((p + 1, D))
+    for i in range(bp.shape[0] - 1):
+        span = bpidx[i]
+        _local_points(ctrl, wts, p, span, rational, lh)
+        _local_derivatives(knots, p, span, bp[i], p, lh, ndu, lft, rgt, nvals, pk, hd)
+        h = bp[i + 1] - bp[i]
+        f = 1.0
+        for k in range(p + 1):
+            if k > 0:
+                f *= h / k
+            for c in range(D):
+                coef[i, k, c] = hd[k, c] * f
+        for c in range(dim):
+            origin[i, c] = ctrl[span - p, c] if rational else 0.0
 
 
 PARALLEL_THRESHOLD = 20000
@@ -217,67 +286,59 @@ PARALLEL_THRESHOLD = 20000
 # from two threads at once; a caller that finds the lock taken runs serially.
 _PARALLEL_LOCK = threading.Lock()
 
+_NO_WEIGHTS = np.empty(0)
 
-def evaluate(knots, bp, bpidx, ctrl, degree, u, nd, left_side, coef=None, invh=None):
-    """Evaluate into a new (m, nd + 1, ctrl.shape[1]) array."""
+
+def _binomials(nd):
+    from math import comb
+
+    return np.array([[comb(k, i) for i in range(nd + 1)] for k in range(nd + 1)],
+                    dtype=np.float64)
+
+
+def evaluate(knots, bp, bpidx, ctrl, weights, degree, u, nd, left_side, coef=None, origin=None,
+             invh=None):
+    """Points and derivatives 0..nd into a new (m, nd + 1, dim) array.
+
+    ``ctrl`` are Cartesian control points, ``weights`` None for a
+    non-rational curve; ``coef``/``origin``/``invh`` from
+    :func:`span_polynomials` select the Horner kernel.
+    """
     m = u.shape[0]
-    out = np.empty((m, nd + 1, ctrl.shape[1]))
+    dim = ctrl.shape[1]
+    out = np.empty((m, nd + 1, dim))
     if m == 0:
         return out
+    wts = _NO_WEIGHTS if weights is None else weights
+    rational = weights is not None
+    binom = _binomials(nd)
     if m >= PARALLEL_THRESHOLD and _PARALLEL_LOCK.acquire(blocking=False):
         try:
-            _evaluate_parallel(knots, bp, bpidx, ctrl, degree, u, nd, left_side, coef, invh,
-                               out)
+            nchunks = max(2, 4 * nb.get_num_threads())
+            if coef is not None:
+                _horner_parallel(bp, invh, coef, origin, u, nd, left_side, rational, binom, out,
+                                 nchunks)
+            else:
+                _deboor_parallel(knots, bp, bpidx, ctrl, wts, degree, u, nd, left_side, binom,
+                                 out, nchunks)
         finally:
             _PARALLEL_LOCK.release()
     elif coef is not None:
-        _horner_chunk(bp, invh, coef, u, nd, left_side, out, 0, m)
+        _horner_chunk(bp, invh, coef, origin, u, nd, left_side, rational, binom, out, 0, m)
     else:
-        _deboor_chunk(knots, bp, bpidx, ctrl, degree, u, nd, left_side, out, 0, m)
+        _deboor_chunk(knots, bp, bpidx, ctrl, wts, degree, u, nd, left_side, binom, out, 0, m)
     return out
 
 
-def _evaluate_parallel(knots, bp, bpidx, ctrl, degree, u, nd, left_side, coef, invh, out):
-    nchunks = max(2, 4 * nb.get_num_threads())
-    if coef is not None:
-        _horner_parallel(bp, invh, coef, u, nd, left_side, out, nchunks)
-    else:
-        _deboor_parallel(knots, bp, bpidx, ctrl, degree, u, nd, left_side, out, nchunks)
-
-
-def span_polynomials(knots, bp, bpidx, ctrl, degree):
-    """Per-span power coefficients: coef[i, k] = h_i^k / k! * C^(k)(bp[i]+)."""
-    p = degree
+def span_polynomials(knots, bp, bpidx, ctrl, weights, degree):
+    """Per-span power coefficients (homogeneous, about a local origin, if rational)."""
     n_sp = bp.shape[0] - 1
-    out = np.empty((n_sp, p + 1, ctrl.shape[1]))
-    _deboor_chunk(knots, bp, np.asarray(bpidx), ctrl, p, np.ascontiguousarray(bp[:-1]), p,
-                  False, out, 0, n_sp)
-    h = np.diff(bp)
-    fac = 1.0
-    hk = np.ones_like(h)
-    for k in range(1, p + 1):
-        fac *= k
-        hk = hk * h
-        out[:, k, :] *= (hk / fac)[:, None]
-    return out
-
-
-@nb.njit(cache=True, nogil=True, error_model="numpy")
-def _rational_divide0(out, dim):
-    for j in range(out.shape[0]):
-        w = out[j, 0, dim]
-        for c in range(dim):
-            out[j, 0, c] /= w
-
-
-def rational_divide(out, dim, nd):
-    if nd == 0:
-        _rational_divide0(out, dim)
-        return
-    from math import comb
-
-    binom = np.array([[comb(k, i) for i in range(nd + 1)] for k in range(nd + 1)], dtype=np.float64)
-    _rational_divide(out, dim, nd, binom)
+    D = ctrl.shape[1] + (0 if weights is None else 1)
+    coef = np.empty((n_sp, degree + 1, D))
+    origin = np.empty((n_sp, ctrl.shape[1]))
+    wts = _NO_WEIGHTS if weights is None else weights
+    _span_coefficients(knots, bp, np.asarray(bpidx), ctrl, wts, degree, coef, origin)
+    return coef, origin
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")

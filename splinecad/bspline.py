@@ -113,7 +113,7 @@ class BSplineCurve:
     """
 
     __slots__ = ("_ctrl", "_knots", "_degree", "_weights", "_hom", "_periodic",
-                 "_period_knots", "_n_cyclic", "_cache", "_center", "__weakref__")
+                 "_period_knots", "_n_cyclic", "_cache", "__weakref__")
     _ctrl: FloatArray
     _knots: FloatArray
     _degree: int
@@ -123,7 +123,6 @@ class BSplineCurve:
     _period_knots: FloatArray | None
     _n_cyclic: int
     _cache: dict[str, Any]
-    _center: FloatArray
 
     # -- construction -------------------------------------------------------------------
     def __init__(self, control_points: ArrayLike, knots: ArrayLike, degree: int, *,
@@ -152,16 +151,13 @@ class BSplineCurve:
         set_(self, "_knots", readonly(knots))
         set_(self, "_degree", degree)
         set_(self, "_weights", None if weights is None else readonly(weights))
-        # Rational curves are evaluated in homogeneous form about a local origin
-        # (the control polygon's bounding-box centre), so that rational
-        # derivatives do not lose accuracy far from the global origin.
+        # homogeneous form (P w, w) for the operations; evaluation works from
+        # the Cartesian points and weights, about a local origin per span
         if weights is None:
-            center = np.zeros(ctrl.shape[1])
             hom = ctrl
         else:
-            center = 0.5 * ctrl.max(axis=0) + 0.5 * ctrl.min(axis=0)
-            hom = np.hstack([(ctrl - center) * weights[:, None], weights[:, None]])
-        set_(self, "_center", center)
+            with np.errstate(over="ignore", invalid="ignore"):
+                hom = np.hstack([ctrl * weights[:, None], weights[:, None]])
         set_(self, "_hom", np.ascontiguousarray(hom))
         set_(self, "_periodic", period_knots is not None)
         set_(self, "_period_knots", None if period_knots is None else readonly(period_knots))
@@ -182,14 +178,14 @@ class BSplineCurve:
         if self._weights is None:
             return BSplineCurve._fast(hom, knots, degree)
         w = hom[:, -1]
-        return BSplineCurve._fast(hom[:, :-1] / w[:, None] + self._center, knots, degree, w)
+        return BSplineCurve._fast(hom[:, :-1] / w[:, None], knots, degree, w)
 
     def _closed_from_hom(self, hom: FloatArray, tau: FloatArray, degree: int) -> BSplineCurve:
         """A closed curve from cyclic control points in this curve's homogeneous form."""
         if self._weights is None:
             return BSplineCurve._closed_fast(hom, tau, degree, None)
         w = hom[:, -1]
-        return BSplineCurve._closed_fast(hom[:, :-1] / w[:, None] + self._center, tau, degree, w)
+        return BSplineCurve._closed_fast(hom[:, :-1] / w[:, None], tau, degree, w)
 
     @classmethod
     def closed(cls, control_points: ArrayLike, degree: int, *, knots: ArrayLike | None = None,
@@ -398,13 +394,15 @@ class BSplineCurve:
             from . import _kernels
 
             with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-                coef = _kernels.span_polynomials(self._knots, cache["bp"], cache["bpidx"],
-                                                 self._hom, self._degree)
+                coef, origin = _kernels.span_polynomials(self._knots, cache["bp"],
+                                                         cache["bpidx"], self._ctrl,
+                                                         self._weights, self._degree)
                 invh = 1.0 / np.diff(cache["bp"])
             # very short spans (h ~ 1e-100) overflow C^(k)(u) ~ h^-k in the power
             # basis: such curves use the de Boor kernel, which has no such scaling
             finite = bool(np.isfinite(coef).all() and np.isfinite(invh).all())
             cache["coef"] = coef if finite else None
+            cache["origin"] = origin if finite else None
             cache["invh"] = invh if finite else None
         return cache
 
@@ -452,26 +450,9 @@ class BSplineCurve:
         from . import _kernels
 
         data = self._eval_data()
-        out = _kernels.evaluate(self._knots, data["bp"], data["bpidx"], self._hom,
-                                self._degree, u, nd, side == "left",
-                                data.get("coef"), data.get("invh"))
-        if self._weights is not None:
-            _kernels.rational_divide(out, self.dim, nd)
-            out = out[:, :, : self.dim]
-            out[:, 0, :] += self._center
-        return out
-
-    def _evaluate_homogeneous(self, u: FloatArray, side: Side) -> FloatArray:
-        """Points in homogeneous form (P w, w) for rational curves, (m, dim [+ 1])."""
-        from . import _kernels
-
-        if self._periodic:
-            u = self._wrap(np.asarray(u, dtype=np.float64), side)
-        data = self._eval_data()
-        out = _kernels.evaluate(self._knots, data["bp"], data["bpidx"], self._hom,
-                                self._degree, np.ascontiguousarray(u, dtype=np.float64), 0,
-                                side == "left", data.get("coef"), data.get("invh"))
-        return out[:, 0, :]
+        return _kernels.evaluate(self._knots, data["bp"], data["bpidx"], self._ctrl,
+                                 self._weights, self._degree, u, nd, side == "left",
+                                 data.get("coef"), data.get("origin"), data.get("invh"))
 
     def __call__(self, t: ArrayLike, *, extrapolate: bool = False) -> FloatArray:
         """Evaluate the curve; see :meth:`evaluate`."""
