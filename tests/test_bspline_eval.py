@@ -408,3 +408,23 @@ def test_very_short_spans_evaluate_finitely(degree, width):
     inserted = BSplineCurve(ctrl, knots.clamped_uniform(n, degree), degree).insert_knot(width)
     assert np.isfinite(inserted(u)).all()
     assert np.isfinite(inserted.derivatives(u, degree)).all() or width < 1e-100
+
+
+@pytest.mark.parametrize("degree", [3, 7])
+@pytest.mark.parametrize("rational", [False, True])
+def test_large_calls_take_the_parallel_path_and_agree(degree, rational):
+    """Calls with many parameters run chunked in parallel; results equal the serial ones."""
+    rng = np.random.default_rng(degree)
+    n = 40
+    w = rng.uniform(0.2, 5, n) if rational else None
+    curve = BSplineCurve(rng.uniform(-10, 10, (n, 3)), knots.clamped_uniform(n, degree), degree,
+                         weights=w)
+    u = rng.uniform(0, 1, 50_000)
+    u[::97] = rng.choice(np.unique(curve.knots), u[::97].size)  # some exactly at knots
+    big = curve.derivatives(u, 2, side="left")
+    small = np.concatenate([curve.derivatives(c, 2, side="left") for c in np.split(u, 100)])
+    assert np.array_equal(big, small)
+    assert np.array_equal(curve(u), np.concatenate([curve(c) for c in np.split(u, 100)]))
+    hom = scipy_spline(curve, homogeneous=True)(u[:2000])
+    ref = hom[:, :3] / hom[:, 3:] if rational else hom
+    assert np.abs(curve(u[:2000]) - ref).max() <= TOL * scale(curve)
