@@ -15,16 +15,30 @@ overflow it and abort the process), zero suppression off (it corrupts long
 formats).  The few reals printed with 16 digits (magnitudes outside that range)
 are then rewritten with 17 digits from the exact values of the curves written.
 
-Limit: OCCT's STEP reader re-parametrizes an open curve whose two ends meet
-(within 1e-7, e.g. a clamped closed loop): it comes back unclamped with more
-poles, the same geometry, but not the same arrays.  This happens in
-``STEPControl_Reader`` itself, whatever wrote the file.
+Closed curves: STEP's ``closed_curve`` flag is informative, but OCCT's reader
+(``StepToGeom::MakeBSplineCurve``) makes every curve flagged closed (``.T.``
+or ``.U.``) periodic with ``Geom_BSplineCurve::SetPeriodic``, which drops
+poles, when its degree is above 1 and its ends meet within 1e-8 (absolute);
+OCCT's writer sets the flag from ``IsClosed()``.  A clamped closed loop (or
+any curve smaller than 1e-8) would come back periodic with fewer poles.
+:func:`write_step` therefore writes the flag as the periodicity: ``.F.`` on the
+curves of non-periodic edges, OCCT's flag on periodic ones.
 
-Periodic curves: STEP has no periodic B-spline; OCCT writes a closed curve
-un-periodized, and it reads back as an open curve with the same geometry.
-:func:`read_step` turns such curves back into closed splinecad curves when
-``periodic=True`` (the default) and the open curve is exactly an unwrapped
-periodic one.
+Periodic curves: STEP has no periodic B-spline; OCCT writes a periodic curve
+un-periodized (``BSplCLib::Unperiodize``, whose rational poles :func:`write_step`
+puts back unrounded) and flagged closed, and its reader re-periodizes it bit
+for bit.  When it would not (degree 1, or ends that meet only to more than
+1e-8: large coordinates) and the seam multiplicity m > 1 (OCCT's un-periodized
+form then has m - 1 fewer poles than splinecad's unwrapped arrays), the curve
+is written as the open curve with splinecad's unwrapped arrays instead.  Such
+curves read back open, with the arrays written, and :func:`read_step` turns
+them back into closed splinecad curves when ``periodic=True`` (the default):
+an open curve that is exactly the unwrapped form, splinecad's or OCCT's, of a
+closed one.
+
+Both readers thus return the knots, poles and weights written, bit for bit.
+The one ambiguity: a non-periodic curve and a periodic one written to the same
+file with the very same STEP data both keep OCCT's flag.
 
 Examples
 --------
@@ -36,6 +50,14 @@ Examples
 >>> path = write_step(c, folder / "curve.step")
 >>> [rec.curve == c for rec in read_step(path)]
 [True]
+
+A clamped closed loop stays clamped (OCCT's default would make it periodic):
+
+>>> loop = BSplineCurve([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 0]],
+...                     knots.clamped_uniform(5, 3), 3)
+>>> [(r.curve == loop, r.curve.is_periodic)
+...  for r in read_step(write_step(loop, folder / "loop.step"))]
+[(True, False)]
 """
 
 from __future__ import annotations
@@ -50,9 +72,9 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .bspline import BSplineCurve
+from .bspline import BSplineCurve, FloatArray
 from .errors import InputTypeError, NonFiniteError, SplineError, StepError, StepFileError
-from .occ import EdgeCurve, bspline_edges
+from .occ import EdgeCurve, _edge_curve, bspline_edges
 
 __all__ = ["write_step", "read_step", "EdgeCurve"]
 
@@ -63,9 +85,111 @@ RANGE_LO, RANGE_HI = 1e-98, 1e99
 RANGE_FORMAT, MAIN_FORMAT = "%.16E", "%.15E"
 _MAIN_TOKEN = re.compile(rb"(?<![\w.#])[-+]?\d\.\d{15}E[-+]\d{2,3}(?![\w.])")
 
+# a B-spline curve as OCCT's STEP writer stores it: degree, pole count, knots, multiplicities,
+# pole coordinates, weights (as bytes: bit-exact comparison)
+_Key = tuple[int, int, bytes, bytes, bytes, bytes]
+# exact un-periodized pole coordinates (3 per pole) and weights
+_Exact = tuple[list[float], "list[float] | None"]
 
-def _shapes(curves_or_shapes: Any) -> tuple[Any, list[float]]:
-    """A compound of everything to write, and the exact reals of its B-spline curves."""
+
+def _key(degree: int, knots: list[float], mults: list[int], coords: list[float],
+         weights: list[float] | None) -> _Key:
+    return (degree, len(coords), np.array(knots, dtype=np.float64).tobytes(),
+            np.array(mults, dtype=np.int64).tobytes(),
+            np.array(coords, dtype=np.float64).tobytes(),
+            b"" if weights is None else np.array(weights, dtype=np.float64).tobytes())
+
+
+def _poles(geom: Any) -> _Exact:
+    n = geom.NbPoles()
+    coords = [x for i in range(1, n + 1) for x in geom.Pole(i).Coord()]
+    return coords, [geom.Weight(i) for i in range(1, n + 1)] if geom.IsRational() else None
+
+
+def _geom_key(geom: Any) -> tuple[_Key, _Exact | None]:
+    """What OCCT's STEP writer stores for a Geom_BSplineCurve, and, for a periodic one,
+    its exact un-periodized poles and weights (None for a non-periodic curve)."""
+    exact: _Exact | None = None
+    if geom.IsPeriodic():  # as GeomToStep_MakeBoundedCurve does
+        geom, poles, weights = _unperiodized(geom)
+        exact = (poles.ravel().tolist(), None if weights is None else weights.tolist())
+    coords, wts = _poles(geom)
+    nk = geom.NbKnots()
+    key = _key(geom.Degree(), [geom.Knot(i) for i in range(1, nk + 1)],
+               [geom.Multiplicity(i) for i in range(1, nk + 1)], coords, wts)
+    return key, exact
+
+
+def _entity_key(ent: Any, rational: bool) -> _Key:
+    """The data of a STEP B_SPLINE_CURVE_WITH_KNOTS entity (possibly rational)."""
+    coords = []
+    for i in range(1, ent.NbControlPointsList() + 1):
+        pt = ent.ControlPointsListValue(i)
+        coords += [pt.CoordinatesValue(j) for j in range(1, pt.NbCoordinates() + 1)]
+    nk = ent.NbKnots()
+    weights = ([ent.WeightsDataValue(i) for i in range(1, ent.NbWeightsData() + 1)]
+               if rational else None)
+    return _key(ent.Degree(), [ent.KnotsValue(i) for i in range(1, nk + 1)],
+                [ent.KnotMultiplicitiesValue(i) for i in range(1, nk + 1)], coords, weights)
+
+
+def _reals(values: list[float]) -> Any:
+    from OCP.TColStd import TColStd_HArray1OfReal
+
+    arr = TColStd_HArray1OfReal(1, len(values))
+    for i, v in enumerate(values, start=1):
+        arr.SetValue(i, v)
+    return arr
+
+
+def _exact_periodicity(model: Any, sources: dict[_Key, list[_Exact | None]]) -> None:
+    """Make the STEP curves of the edges say exactly what the edge curves are.
+
+    OCCT's writer sets closed_curve from ``IsClosed()``, and its reader makes
+    a curve flagged closed periodic when it can, dropping poles: a
+    non-periodic edge curve gets closed_curve = .F.  A periodic one is written
+    un-periodized, and its rational poles rounded: they get the exact values
+    back.  Only entities that are, bit for bit, what the writer made of the
+    edge curves (all of one kind) are changed; others, such as the pcurves of
+    faces, are left as OCCT wrote them.
+    """
+    from OCP.StepData import StepData_Logical
+    from OCP.StepGeom import (
+        StepGeom_BSplineCurveWithKnots,
+        StepGeom_BSplineCurveWithKnotsAndRationalBSplineCurve,
+    )
+
+    false = StepData_Logical.StepData_LFalse
+    for i in range(1, model.NbEntities() + 1):
+        ent = model.Value(i)
+        rational = isinstance(ent, StepGeom_BSplineCurveWithKnotsAndRationalBSplineCurve)
+        if not (rational or isinstance(ent, StepGeom_BSplineCurveWithKnots)):
+            continue
+        found = sources.get(_entity_key(ent, rational))
+        if not found:
+            continue
+        if all(f is None for f in found):
+            if ent.ClosedCurve() != false:
+                ent.SetClosedCurve(false)
+                if rational:  # the writer prints the plex's own flag; keep its parts alike
+                    ent.BSplineCurveWithKnots().SetClosedCurve(false)
+                    ent.RationalBSplineCurve().SetClosedCurve(false)
+            continue
+        exact = found[0]
+        if exact is None or any(f != exact for f in found):
+            continue  # periodic and non-periodic curves, or several, with the same data
+        coords, weights = exact
+        for k in range(ent.NbControlPointsList()):
+            ent.ControlPointsListValue(k + 1).SetCoordinates(_reals(coords[3 * k: 3 * k + 3]))
+        if rational and weights is not None:
+            arr = _reals(weights)
+            ent.SetWeightsData(arr)
+            ent.RationalBSplineCurve().SetWeightsData(arr)
+
+
+def _shapes(curves_or_shapes: Any) -> tuple[Any, list[float], dict[_Key, list[_Exact | None]]]:
+    """A compound of everything to write, the exact reals of its B-spline curves, and
+    these curves by their STEP data (see :func:`_geom_key`)."""
     from OCP.BRep import BRep_Builder
     from OCP.TopoDS import TopoDS_Compound, TopoDS_Shape
 
@@ -82,9 +206,10 @@ def _shapes(curves_or_shapes: Any) -> tuple[Any, list[float]]:
     comp = TopoDS_Compound()
     builder.MakeCompound(comp)
     values: list[float] = []
+    sources: dict[_Key, list[_Exact | None]] = {}
     for i, item in enumerate(items):
         if isinstance(item, BSplineCurve):
-            shape = to_edge(item)
+            shape = to_edge(_step_form(item))
         else:
             shape = getattr(item, "wrapped", item)
             if not isinstance(shape, TopoDS_Shape) or shape.IsNull():
@@ -99,7 +224,56 @@ def _shapes(curves_or_shapes: Any) -> tuple[Any, list[float]]:
         if c.weights is not None:
             values += c.weights.tolist()
         values += [rec.first, rec.last]
-    return comp, values
+        key, exact = _geom_key(_edge_curve(rec.edge)[0])
+        sources.setdefault(key, []).append(exact)
+    return comp, values, sources
+
+
+def _unperiodized(geom: Any) -> tuple[Any, FloatArray, FloatArray | None]:
+    """OCCT's un-periodized copy of a periodic Geom_BSplineCurve (as its STEP writer makes
+    it), with the exact poles and weights it should have: ``BSplCLib::Unperiodize``
+    repeats the poles (pole k is pole (k - 1) % n + 1) but rounds rational ones
+    (through P * w / w)."""
+    n = geom.NbPoles()
+    poles = np.array([geom.Pole(i).Coord() for i in range(1, n + 1)], dtype=np.float64)
+    weights = (np.array([geom.Weight(i) for i in range(1, n + 1)], dtype=np.float64)
+               if geom.IsRational() else None)
+    work = geom.Copy()
+    work.SetNotPeriodic()
+    idx = np.arange(work.NbPoles()) % n
+    return work, poles[idx], None if weights is None else weights[idx]
+
+
+def _step_form(c: BSplineCurve) -> BSplineCurve:
+    """The curve to hand OCCT's STEP writer for ``c``.
+
+    A closed curve normally goes as it is: OCCT writes it un-periodized and its
+    reader re-periodizes it, bit for bit.  The reader does so only for a degree
+    above 1 and ends meeting within 1e-8 (absolute: not for large coordinates);
+    otherwise it returns the un-periodized form, which for a seam multiplicity
+    m > 1 has fewer poles than splinecad's unwrapped arrays.  Such a curve is
+    written as the open curve with splinecad's unwrapped arrays instead (the same
+    geometry over the same domain), which any reader returns bit for bit.
+    """
+    if not c.is_periodic:
+        return c
+    from OCP.Geom import Geom_BSplineCurve
+
+    from .occ import to_occ
+
+    geom = to_occ(c)
+    work, poles, weights = _unperiodized(geom)
+    if work.NbPoles() == c.n_control:
+        return c  # m = 1: OCCT's un-periodized arrays are splinecad's unwrapped ones
+    if c.degree > 1:
+        nk = work.NbKnots()
+        flat = np.repeat([work.Knot(i) for i in range(1, nk + 1)],
+                         [work.Multiplicity(i) for i in range(1, nk + 1)])
+        exact = to_occ(BSplineCurve(poles, flat, c.degree, weights=weights))
+        assert isinstance(exact, Geom_BSplineCurve)
+        if exact.IsClosed():  # the test of StepToGeom::MakeBSplineCurve
+            return c
+    return BSplineCurve(c.control_points, c.knots, c.degree, weights=c.weights)
 
 
 def _exact_text(model: Any, values: list[float]) -> bytes:
@@ -182,7 +356,7 @@ def write_step(curves_or_shapes: Any, path: str | os.PathLike[str], *,
         raise StepError(f"cannot write {str(target)!r}: folder {str(folder)!r} does not exist")
     if target.is_dir():
         raise StepError(f"cannot write {str(target)!r}: it is a folder")
-    comp, values = _shapes(curves_or_shapes)
+    comp, values, sources = _shapes(curves_or_shapes)
     saved = _step_units()
     try:
         # no unit conversion: a factor of exactly 1 keeps every real bit for bit
@@ -192,6 +366,7 @@ def write_step(curves_or_shapes: Any, path: str | os.PathLike[str], *,
         status = writer.Transfer(comp, STEPControl_AsIs)
         if status != IFSelect_ReturnStatus.IFSelect_RetDone:
             raise StepError(f"OpenCASCADE could not transfer the shape to STEP: {status.name}")
+        _exact_periodicity(writer.Model(), sources)
         try:
             fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{target.name}.", suffix=".tmp")
         except OSError as exc:
@@ -223,8 +398,9 @@ def read_step(path: str | os.PathLike[str], *, periodic: bool = True,
     ----------
     path : str or PathLike
     periodic : bool
-        Turn curves that STEP stored un-periodized (see the module notes) back
-        into closed splinecad curves.  ``False`` returns them as stored.
+        Turn open curves that are exactly un-periodized closed ones (see the
+        module notes) into closed splinecad curves.  ``False`` returns the
+        curves as OCCT's reader gives them.
     convert : bool
         Also return edges on other curve types, converted to B-splines
         (see :func:`splinecad.occ.bspline_edges`).
@@ -289,9 +465,14 @@ def _reperiodized(rec: EdgeCurve) -> EdgeCurve:
 
 
 def _as_closed(c: BSplineCurve) -> BSplineCurve | None:
-    """The closed curve whose unwrapped arrays are exactly ``c``'s, if there is one."""
+    """The closed curve whose unwrapped arrays, splinecad's or OCCT's, are exactly ``c``'s."""
     if c.is_periodic or c.is_clamped:
         return None
+    return _from_unwrapped(c) or _from_occt_unperiodized(c)
+
+
+def _from_unwrapped(c: BSplineCurve) -> BSplineCurve | None:
+    """The closed curve whose splinecad unwrapped arrays are exactly ``c``'s."""
     p = c.degree
     n = c.n_control - p
     if n < p + 1:
@@ -313,5 +494,47 @@ def _as_closed(c: BSplineCurve) -> BSplineCurve | None:
         return None
     same_w = w is None or (closed.weights is not None and np.array_equal(closed.weights, w))
     if np.array_equal(closed.knots, k) and np.array_equal(closed.control_points, ctrl) and same_w:
+        return closed
+    return None
+
+
+def _from_occt_unperiodized(c: BSplineCurve) -> BSplineCurve | None:
+    """The closed curve OCCT's STEP writer un-periodized into exactly ``c``'s arrays.
+
+    The candidate is what ``Geom_BSplineCurve::SetPeriodic`` makes of ``c`` (the
+    knots between the domain's ends, whose multiplicities become
+    ``min(degree, max(both))``, and the first poles); it is accepted only when
+    un-periodizing it again gives ``c``'s knots, poles and weights bit for bit.
+    """
+    from . import knots as _knots
+    from .occ import to_occ
+
+    p = c.degree
+    distinct, mults = _knots.multiplicities(c.knots)
+    first = int(np.argmax(np.cumsum(mults) >= p + 1))
+    last = mults.size - 1 - int(np.argmax(np.cumsum(mults[::-1]) >= p + 1))
+    if last <= first or c.dim not in (2, 3):
+        return None
+    cm = mults[first: last + 1].copy()
+    cm[0] = cm[-1] = m = min(p, max(int(cm[0]), int(cm[-1])))
+    nbp = int(cm.sum()) - m
+    if not p + 1 <= nbp <= c.n_control:
+        return None
+    w = c.weights
+    shift = m - 1  # OCCT's first pole is splinecad's P[m - 1] (see splinecad.occ)
+    try:
+        closed = BSplineCurve.closed(np.roll(c.control_points[:nbp], shift, axis=0), p,
+                                     knots=np.repeat(distinct[first: last + 1], cm),
+                                     weights=None if w is None else np.roll(w[:nbp], shift))
+        work, poles, weights = _unperiodized(to_occ(closed))
+    except SplineError:
+        return None
+    nk = work.NbKnots()
+    flat = np.repeat([work.Knot(i) for i in range(1, nk + 1)],
+                     [work.Multiplicity(i) for i in range(1, nk + 1)])
+    same_w = (w is None and weights is None) or (
+        w is not None and weights is not None and np.array_equal(w, weights))
+    if (np.array_equal(flat, c.knots) and poles.shape[0] == c.n_control and same_w
+            and np.array_equal(poles[:, : c.dim], c.control_points)):
         return closed
     return None

@@ -6,6 +6,7 @@ and the original doubles (compared bit for bit).
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 import textwrap
@@ -17,6 +18,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from splinecad import BSplineCurve, knots
+from splinecad import strategies as sst
 from splinecad.errors import InputTypeError, SplineError, StepError, StepFileError
 
 pytest.importorskip("OCP")
@@ -95,8 +97,6 @@ def wild_curves(draw: st.DrawFn) -> BSplineCurve:
     ctrl = np.asarray(c.periodic_control_points)
     if draw(st.booleans()):
         ctrl = ctrl * 10.0 ** rng.integers(-300, 300, size=ctrl.shape[0])[:, None]
-    if not c.is_periodic and np.abs(ctrl[0] - ctrl[-1]).max() <= 1e-6:
-        ctrl = ctrl + np.arange(ctrl.shape[0])[:, None]  # ends apart: see the next test
     if c.is_periodic:
         assert c.periodic_knots is not None
         return BSplineCurve.closed(ctrl, c.degree, knots=c.periodic_knots,
@@ -117,17 +117,106 @@ def test_round_trip_is_bit_exact(tmp_path_factory: pytest.TempPathFactory,
     assert _same_bits(plain, expect)
 
 
-def test_clamped_closed_loop_keeps_its_geometry(tmp_path: Path) -> None:
-    """OCCT's reader re-parametrizes open curves whose ends meet (documented limit)."""
-    pts = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 0]]
-    c = BSplineCurve(pts, knots.clamped_uniform(5, 3), 3)
-    path = step.write_step(c, tmp_path / "loop.step")
-    (rec,) = step.read_step(path)
+SCALES = st.sampled_from([1e-12, 1.0, 1e12])
+
+
+def _check_both_readers(path: Path, c: BSplineCurve) -> None:
+    """read_step (both modes) and OCCT's plain reader give ``c``'s arrays bit for bit."""
+    c = _as3d(c)
+    for periodic in (True, False):
+        (rec,) = step.read_step(path, periodic=periodic)
+        assert _same_bits(rec.curve, c), periodic
+        if periodic or not c.is_periodic:
+            assert rec.curve.is_periodic == c.is_periodic, periodic
     (plain,) = _occt_plain_read(path)
-    assert _same_bits(rec.curve, plain)  # what OCCT itself gives
-    t = np.linspace(rec.first, rec.last, 50)
-    u = np.linspace(0, 1, 50)
-    assert np.abs(rec.curve(t) - c(u)).max() <= 1e-14
+    assert _same_bits(plain, c)
+    if not c.is_periodic:
+        assert not plain.is_periodic
+
+
+@st.composite
+def closed_loops(draw: st.DrawFn) -> BSplineCurve:
+    """Clamped (open) curves whose two ends coincide, at any scale."""
+    c = draw(sst.curves(degree=st.integers(1, 6), dim=st.sampled_from([2, 3]),
+                        rational=st.booleans(),
+                        kind=draw(st.sampled_from(["clamped", "clamped_uniform"]))))
+    ctrl = c.control_points * draw(SCALES)
+    ctrl[-1] = ctrl[0]
+    return BSplineCurve(ctrl, c.knots, c.degree, weights=c.weights)
+
+
+@given(closed_loops())
+def test_closed_clamped_loop_round_trip(tmp_path_factory: pytest.TempPathFactory,
+                                        c: BSplineCurve) -> None:
+    """OCCT's reader would make these periodic (fewer poles): written closed_curve = .F."""
+    path = step.write_step(c, tmp_path_factory.mktemp("loop") / "c.step")
+    _check_both_readers(path, c)
+
+
+@given(sst.closed_curves(degree=st.integers(1, 6), dim=st.sampled_from([2, 3]),
+                         rational=st.booleans(), seam_multiplicity=st.integers(1, 6)),
+       SCALES)
+def test_periodic_round_trip(tmp_path_factory: pytest.TempPathFactory, c: BSplineCurve,
+                             scale: float) -> None:
+    """Periodic curves come back periodic, bit for bit, at every seam multiplicity and scale;
+    OCCT's plain reader gives the same arrays (periodic unless it cannot tell)."""
+    assert c.periodic_knots is not None
+    c = BSplineCurve.closed(c.periodic_control_points * scale, c.degree,
+                            knots=c.periodic_knots, weights=c.periodic_weights)
+    path = step.write_step(c, tmp_path_factory.mktemp("per") / "c.step")
+    _check_both_readers(path, c)
+
+
+def _closed_flags(path: Path) -> list[str]:
+    text = path.read_text()
+    return re.findall(r"B_SPLINE_CURVE(?:_WITH_KNOTS)?\((?:'[^']*',)?\d+,\([#\d,\s]*\),\s*"
+                      r"\.\w+\.,\s*(\.[TFU]\.)", text)
+
+
+def test_closed_curve_flag_is_the_periodicity(tmp_path: Path) -> None:
+    """The STEP file itself: .F. for a clamped loop and a tiny open curve, .T. for a
+    periodic curve; OCCT's default writer says .T. for all three."""
+    loop = BSplineCurve([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 0]],
+                        knots.clamped_uniform(5, 3), 3)
+    tiny = BSplineCurve(np.array([[0, 0, 0], [1, 2, 0], [3, 2, 1], [4, 0, 0]]) * 1e-10,
+                        knots.clamped_uniform(4, 3), 3)
+    per = BSplineCurve.closed([[1, 0], [0, 1], [-1, 0], [0, -1], [0.5, 0.5]], 3,
+                              weights=[1, 2, 1, 2, 1])
+    for c, flag in ((loop, ".F."), (tiny, ".F."), (per, ".T.")):
+        exact = step.write_step(c, tmp_path / "e.step")
+        assert _closed_flags(exact) == [flag]
+        plain = step.write_step(c, tmp_path / "o.step", precision="occt")
+        assert _closed_flags(plain) == [flag]
+        (rec,) = step.read_step(plain)
+        assert rec.curve.n_control == c.n_control  # no poles dropped
+    from OCP.STEPControl import STEPControl_AsIs, STEPControl_Writer
+
+    for c in (loop, tiny, per):
+        w = STEPControl_Writer()
+        w.Transfer(occ.to_edge(c), STEPControl_AsIs)
+        w.Write(str(tmp_path / "occt.step"))
+        assert _closed_flags(tmp_path / "occt.step") == [".T."]
+
+
+def test_reads_occt_unperiodized_curves(tmp_path: Path) -> None:
+    """A periodic curve (seam multiplicity 2) far from the origin, written by OCCT's own
+    writer (with 17 digits): OCCT's reader returns it un-periodized, read_step makes it
+    the closed curve again, bit for bit."""
+    from OCP.STEPControl import STEPControl_AsIs, STEPControl_Writer
+
+    rng = np.random.default_rng(7)
+    c = BSplineCurve.closed(rng.uniform(-1, 1, (7, 3)) * 1e12, 3,
+                            knots=[0, 0, 0.2, 0.3, 0.5, 0.6, 0.8, 1, 1])
+    w = STEPControl_Writer()
+    w.Transfer(occ.to_edge(c), STEPControl_AsIs)
+    path = tmp_path / "occt.step"
+    path.write_bytes(step._exact_text(w.Model(), []))
+    (plain,) = _occt_plain_read(path)
+    assert not plain.is_periodic and plain.n_control == 7 + 3 + 1 - 2  # OCCT's layout
+    (rec,) = step.read_step(path)
+    assert rec.curve.is_periodic and _same_bits(rec.curve, c)
+    (raw,) = step.read_step(path, periodic=False)
+    assert _same_bits(raw.curve, plain)
 
 
 def test_several_curves_and_shapes(tmp_path: Path) -> None:

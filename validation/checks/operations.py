@@ -166,7 +166,8 @@ def elevate_degree(ctx: Context) -> CheckResult:
 
 
 def step_roundtrip(ctx: Context) -> CheckResult:
-    """write_step then read_step: bit-identical knots, poles and weights."""
+    """write_step, then read_step and OCCT's plain STEPControl_Reader: bit-identical knots,
+    poles and weights (periodic curves come back periodic from read_step)."""
     name = "step-roundtrip"
     fns = occt.step_functions()
     if fns is None:
@@ -178,45 +179,64 @@ def step_roundtrip(ctx: Context) -> CheckResult:
     with tempfile.TemporaryDirectory(prefix="splinecad-step-") as tmp:
         path = Path(tmp) / "case.step"
         write_step([c], path)
-        try:  # a clamped closed curve must come back as written, not re-periodized
+        try:  # a non-periodic curve must come back as written, never re-periodized
             items = read_step(path, periodic=c.is_periodic)
         except TypeError:
             items = read_step(path)
+        plain = _plain_occt_read(path)
     curves = [occt.curve_of(it) for it in items]
-    if len(curves) != 1:
+    if len(curves) != 1 or len(plain) != 1:
         res = result(name, float("inf"), "curves read back", count=len(curves))
-        res.detail = f"wrote 1 curve, read {len(curves)}"
+        res.detail = f"wrote 1 curve, read {len(curves)} (OCCT's reader: {len(plain)})"
         return res
     back = curves[0]
     if back.dim != c.dim:
         back = _trim_dim(back, c.dim)
-    if c.is_periodic and not back.is_periodic:
-        # STEP has no periodic flag: the curve comes back un-periodized
+    quantity = "max relative difference of poles/knots/weights after STEP (both readers)"
+    count = len(_data(c)[0])
+    if back.is_periodic != c.is_periodic:
         geo = geometry_difference(ctx, c, back)
-        return result(name, geo, "max relative geometry difference after the round trip",
-                      count=1, detail="periodic curve read back as a non-periodic one")
+        return result(name, float("inf"), quantity, tol=0.0, count=count,
+                      detail=f"written {_describe(c)}, read_step gave {_describe(back)};"
+                             f" geometry difference {geo:.1e}")
     rep = representation_difference(ctx, c, back)
-    if back.is_periodic and not c.is_periodic:
-        # OCCT's STEPControl_Reader turns a geometrically closed clamped curve (STEP
-        # closed_curve = .T.) into a periodic one: other poles, so not bit-exact
-        geo = geometry_difference(ctx, c, back)
-        res = result(name, rep, "max relative difference of poles/knots/weights after STEP",
-                     tol=0.0, count=len(_data(c)[0]),
-                     detail=f"written clamped ({_describe(c)}), read back periodic"
-                            f" ({_describe(back)}); geometry difference {geo:.1e}")
-        res.occt_discrepancy = ("OCCT's STEP reader periodizes a closed clamped B-spline"
-                                f" (geometry kept to {geo:.1e}); splinecad.step.read_step"
-                                " returns that form even with periodic=False")
-        res.occt_figure = geo
-        return res
-    if c.is_periodic:
-        # STEP stores closed curves un-periodized; read_step re-periodizes them, which
-        # recomputes the poles: the battery's tolerance applies, not bit-exactness
-        return result(name, rep, "max relative difference of poles/knots/weights after STEP"
-                      " (re-periodized)", count=len(_data(c)[0]),
-                      detail="periodic: STEP holds it un-periodized")
-    return result(name, rep, "max relative difference of poles/knots/weights after STEP",
-                  tol=0.0, count=len(_data(c)[0]), detail="bit-exact expected")
+    # OCCT's reader alone: the arrays written (unwrapped ones for a closed curve, which it
+    # re-periodizes unless its degree is 1 or its ends meet only to more than 1e-8)
+    raw = _raw_difference(ctx, c, plain[0])
+    if plain[0].is_periodic and not c.is_periodic:
+        raw = float("inf")
+    detail = ("periodic: STEP holds it un-periodized, read back periodic" if c.is_periodic
+              else "bit-exact expected")
+    if raw != 0.0:
+        detail += f"; OCCT's plain reader gave {_describe(plain[0])} (difference {raw:.1e})"
+    return result(name, max(rep, raw), quantity, tol=0.0, count=count, detail=detail)
+
+
+def _plain_occt_read(path: Path) -> list[BSplineCurve]:
+    """The B-spline edge curves of a STEP file read by OCCT's STEPControl_Reader alone."""
+    from OCP.STEPControl import STEPControl_Reader
+
+    from splinecad.occ import bspline_edges
+
+    reader = STEPControl_Reader()
+    reader.ReadFile(str(path))
+    if reader.TransferRoots() == 0 or reader.OneShape().IsNull():
+        return []
+    return [rec.curve for rec in bspline_edges(reader.OneShape())]
+
+
+def _raw_difference(ctx: Context, mine: BSplineCurve, ref: BSplineCurve) -> float:
+    """Like representation_difference, on the (unwrapped) arrays, whatever the periodicity."""
+    pm, km, wm = mine.control_points, mine.knots, mine.weights
+    pr, kr, wr = ref.control_points, ref.knots, ref.weights
+    if (pm.shape[0] != pr.shape[0] or km.shape != kr.shape or (wm is None) != (wr is None)
+            or mine.degree != ref.degree):
+        return float("inf")
+    d = max(float(np.abs(pm - pr[:, : pm.shape[1]]).max()) / ctx.scale,
+            float(np.abs(km - kr).max()) / max(ctx.length, float(np.abs(km).max())))
+    if wm is not None and wr is not None:
+        d = max(d, float(np.abs(wm - wr).max() / np.abs(wr).max()))
+    return d
 
 
 def _trim_dim(c: BSplineCurve, dim: int) -> BSplineCurve:
