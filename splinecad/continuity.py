@@ -5,12 +5,15 @@ continuous as functions of the parameter; G^k, continuous after some
 reparametrisation.  Here G1 means the unit tangent is continuous and G2 that
 the curvature vector is continuous as well (G^k is reported up to 2).
 
-Everything is measured from the left and right limits of the derivatives,
-with tolerances relative to the curve's size: a jump in the k-th derivative
-counts when it exceeds ``tol`` times the larger of the two one-sided
-derivatives and ``size k! (rho / h)**k`` (h the shorter adjacent knot span,
-``rho = p max(w) / min(w)``), the natural size of a k-th derivative there, so
-that rounding in high derivatives of short spans is not taken for a jump.  Every
+Everything is measured from the left and right limits of the derivatives at
+the knot, computed from differenced control points (as the evaluation kernel
+does), each with a bound of its rounding error (a running error analysis,
+see ``_limits``: the arithmetic, and ``DATA_ULPS`` roundoffs in the control
+points themselves, which dominates far from the origin).  A jump in the k-th
+derivative counts when it exceeds ``tol`` times the k-th derivative's size
+near the knot -- the larger one-sided value and the largest k-th derivative
+control point of the two adjacent spans (for a rational curve, the terms of
+the Leibniz formula at the knot) -- plus the two rounding bounds.  Every
 order up to the degree is compared (up to ``2 p + 1`` for rational curves);
 when all agree the two pieces are the same polynomial (rational) function
 and ``parametric`` is ``math.inf``.
@@ -45,7 +48,16 @@ __all__ = ["Continuity", "KnotContinuity", "ContinuityReport", "continuity_at",
 FloatArray = NDArray[np.float64]
 
 #: Default relative tolerance for comparing one-sided derivatives.
-DEFAULT_TOL = 1e-9
+DEFAULT_TOL = 1e-12
+
+#: Unit roundoff of float64.
+_U = float(np.finfo(float).eps) / 2
+
+#: Rounding assumed in the data: each control-point coordinate and weight is taken to be
+#: exact up to this many units of roundoff of its magnitude, what the operation that made
+#: it leaves (one Boehm insertion, ``alpha P_i + (1 - alpha) P_{i-1}`` with ``alpha``
+#: rounded, then the homogeneous division and re-centring of a rational curve: 8).
+DATA_ULPS = 8
 
 
 class _CurveLike(Protocol):
@@ -117,91 +129,199 @@ def _orders(*curves: BSplineCurve) -> int:
     return max(2 * p + 1 if any(c.is_rational for c in curves) else p, 2)
 
 
-def _unit_tangent(d: FloatArray, left: bool, scale: FloatArray,
-                  tol: float) -> FloatArray | None:
-    """Unit tangent from the first non-vanishing derivative (sign flipped on the left
-    for even orders: near a cusp the curve arrives against ``d_k``)."""
+def _norm(x: FloatArray, axis: int = -1) -> Any:
+    """Euclidean norm along ``axis`` without overflow in the squares (hypot)."""
+    return np.hypot.reduce(np.asarray(x, dtype=np.float64), axis=axis)
+
+
+def _gamma(n: int) -> float:
+    """Higham's gamma_n = n u / (1 - n u): the bound of n accumulated roundings."""
+    return n * _U / (1 - n * _U)
+
+
+@dataclass(frozen=True)
+class _Limits:
+    """One-sided derivatives 0..K at a parameter, their error bounds and magnitudes."""
+
+    d: FloatArray      # (K + 1, dim) the derivatives
+    err: FloatArray    # (K + 1,) bound on |d - exact| (rounding here and DATA_ULPS in the data)
+    scale: FloatArray  # (K + 1,) bound on |derivative k| on the span, from its control points
+
+
+def _basis_triangle(knots: FloatArray, p: int, span: int, x: float) -> list[list[float]]:
+    """The NURBS Book A2.2 triangle: ``ndu[q][r] = N_{span - q + r, q}(x)`` for q <= p."""
+    ndu = [[1.0]]
+    for j in range(1, p + 1):
+        prev = ndu[-1]
+        row = [0.0] * (j + 1)
+        saved = 0.0
+        for r in range(j):
+            left = x - float(knots[span + 1 - j + r])
+            right = float(knots[span + 1 + r]) - x
+            temp = prev[r] / (right + left)
+            row[r] = saved + right * temp
+            saved = left * temp
+        row[j] = saved
+        ndu.append(row)
+    return ndu
+
+
+def _limits(curve: BSplineCurve, x: float, side: str, orders: int) -> _Limits:
+    """Derivatives of orders 0..``orders`` at ``x`` from the ``side`` span, with bounds.
+
+    Computed as the evaluation kernel computes them (The NURBS Book eq. 3.8, A2.2,
+    A4.2): differenced control points ``Q^(k)_r = (p - k + 1) (Q^(k-1)_{r+1} -
+    Q^(k-1)_r) / (t_{span+r+1} - t_{span-p+r+k})`` combined with the basis of
+    degree ``p - k``; for a rational curve in homogeneous form about the span's
+    own centre, then ``C^(k) = (A^(k) - sum_i binom(k, i) w^(i) C^(k-i)) / w``.
+
+    Beside each value runs a first-order bound of its error (a running error
+    analysis, Higham ch. 3): a difference of two values carries both their
+    errors; each differencing step adds ``gamma_4`` of its value (the knot
+    difference, the quotient, the difference, the product); the basis values of
+    degree q are sums of positive terms built in q steps of five roundings, and
+    their combination adds q + 1 more (``gamma_(6q+1)``); each Leibniz step adds
+    ``gamma_(2k+1)`` of its terms.  The same recursion carries the data's own
+    rounding, ``DATA_ULPS`` units of roundoff of each *absolute* coordinate and
+    weight, which dominates for a curve far from the origin.
+
+    ``scale`` is the derivative's size near ``x``: the largest derivative
+    control point of the span (a bound on the derivative over the span); for
+    a rational curve, whose derivatives have no control points (bounds
+    through the Leibniz recursion overestimate them by many orders of
+    magnitude), the sum of the magnitudes of the Leibniz terms at ``x``.
+    """
+    p = curve.degree
+    knots = curve.knots
+    i = int(np.searchsorted(knots, x, side="right" if side == "right" else "left")) - 1
+    span = min(max(i, p), curve.n_control - 1)
+    pts = np.asarray(curve.control_points[span - p: span + 1], dtype=np.float64)
+    dim = pts.shape[1]
+    delta = DATA_ULPS * _U
+    if curve.weights is None:
+        center = np.zeros(dim)
+        q_pts = pts
+        q_err = delta * np.abs(pts)
+    else:
+        w = np.asarray(curve.weights[span - p: span + 1], dtype=np.float64)[:, None]
+        center = 0.5 * (pts.max(axis=0) + pts.min(axis=0))
+        shifted = pts - center
+        q_pts = np.hstack([shifted * w, w])
+        # the curve is held (and its operations round) in homogeneous form about the
+        # whole control polygon's centre: data rounding is relative to that, too
+        whole = curve.control_points
+        held = np.abs(pts - 0.5 * (whole.max(axis=0) + whole.min(axis=0)))
+        q_err = np.hstack([_gamma(2) * np.abs(q_pts[:, :dim])
+                           + delta * (np.abs(pts) + held) * w, delta * w])
+    ndu = _basis_triangle(knots, p, span, x)
+    width = q_pts.shape[1]
+    hd = np.zeros((orders + 1, width))
+    herr = np.zeros((orders + 1, width))
+    hscale = np.zeros(orders + 1)
+    for k in range(min(orders, p) + 1):
+        if k > 0:
+            f = np.array([(p - k + 1) / (float(knots[span + r + 1] - knots[span - p + r + k]))
+                          for r in range(p - k + 1)])[:, None]
+            new = f * (q_pts[1:] - q_pts[:-1])
+            q_err = np.abs(f) * (q_err[1:] + q_err[:-1]) + _gamma(4) * np.abs(new)
+            q_pts = new
+        nk = np.array(ndu[p - k])[:, None]
+        hd[k] = (nk * q_pts).sum(axis=0)
+        herr[k] = (nk * q_err).sum(axis=0) + _gamma(6 * (p - k) + 1) * (
+            nk * np.abs(q_pts)).sum(axis=0)
+        hscale[k] = float(_norm(q_pts[:, :dim], axis=1).max())
+    if curve.weights is None:
+        return _Limits(hd, _norm(herr, axis=1), hscale)
+    a_val, w_val = hd[:, :dim], hd[:, dim]
+    a_err, w_err = _norm(herr[:, :dim], axis=1), herr[:, dim]
+    w0 = float(w_val[0])
+    d = np.zeros((orders + 1, dim))
+    err = np.zeros(orders + 1)
+    norms = np.zeros(orders + 1)
+    scale = np.zeros(orders + 1)
+    for k in range(orders + 1):
+        v = a_val[k].copy()
+        mag = float(_norm(a_val[k]))
+        e = float(a_err[k])
+        for j in range(1, k + 1):
+            b = math.comb(k, j)
+            v -= b * w_val[j] * d[k - j]
+            mag += b * abs(float(w_val[j])) * norms[k - j]
+            e += b * (abs(float(w_val[j])) * err[k - j] + float(w_err[j]) * norms[k - j])
+        d[k] = v / w0
+        norms[k] = float(_norm(d[k]))
+        err[k] = (e + _gamma(2 * k + 1) * mag) / w0 + (float(w_err[0]) / w0 + _U) * norms[k]
+        scale[k] = mag / w0
+    d[0] += center
+    err[0] += _U * float(_norm(d[0]))
+    return _Limits(d, err, scale)
+
+
+def _unit_tangent(lim: _Limits, base: FloatArray, left: bool,
+                  tol: float) -> tuple[FloatArray, float] | None:
+    """Unit tangent from the first derivative distinguishable from zero (sign flipped on
+    the left for even orders: near a cusp the curve arrives against ``d_k``), and the
+    bound of its error, 2 |error of d_k| / |d_k|."""
+    d = lim.d
     for k in range(1, d.shape[0]):
-        norm = float(np.linalg.norm(d[k]))
-        if norm > tol * scale[k]:
+        norm = float(_norm(d[k]))
+        if norm > tol * base[k] + lim.err[k]:
             sign = -1.0 if (left and k % 2 == 0) else 1.0
-            return sign * d[k] / norm
+            return sign * d[k] / norm, 2.0 * float(lim.err[k]) / norm
     return None
 
 
-def _curvature_vector(d1: FloatArray, d2: FloatArray) -> tuple[FloatArray, float]:
-    """The curvature vector (d2 - (d2.T) T)/|d1|^2 and the scale |d2|/|d1|^2."""
-    sq = float(d1 @ d1)
-    k = (d2 - d1 * (float(d1 @ d2) / sq)) / sq
-    return k, float(np.linalg.norm(d2)) / sq
+def _curvature_vector(lim: _Limits) -> tuple[FloatArray, float, float]:
+    """The curvature vector (d2 - (d2.T) T)/|d1|^2, the scale |d2|/|d1|^2 and the bound
+    of its error, (e2 + 4 |d2| e1 / |d1|) / |d1|^2 + 2 |kappa| e1 / |d1|."""
+    d1, d2 = lim.d[1], lim.d[2]
+    n1, n2 = float(_norm(d1)), float(_norm(d2))
+    t = d1 / n1
+    with np.errstate(over="ignore", invalid="ignore"):
+        k = (d2 - t * float(t @ d2)) / n1 / n1
+        rel1 = float(lim.err[1]) / n1
+        bound = (float(lim.err[2]) + 4 * n2 * rel1) / n1 / n1 + 2 * float(_norm(k)) * rel1
+        return k, n2 / n1 / n1, bound
 
 
-def _rate(*curves: BSplineCurve) -> float:
-    """``p * max(w) / min(w)``: how fast derivatives of a piece may grow per unit of h."""
-    ratio = 1.0
-    for c in curves:
-        if c.weights is not None:
-            ratio = max(ratio, float(c.weights.max() / c.weights.min()))
-    return max(c.degree for c in curves) * ratio
-
-
-def _size(*curves: BSplineCurve) -> tuple[float, float]:
-    """The largest control-polygon size and the largest coordinate magnitude."""
-    size = max(c.size for c in curves)
-    magnitude = max(float(np.abs(c.control_points).max()) for c in curves)
-    return size, magnitude
-
-
-def _compare(dl: FloatArray, dr: FloatArray, sizes: tuple[float, float], h: float,
-             tol: float, rate: float) -> Continuity:
-    orders = dl.shape[0] - 1
-    size, magnitude = sizes
-    # a k-th derivative's natural size on a span of length h, k! (rate / h)^k times the
-    # curve's size; rounding in it is about eps times that with the coordinates' magnitude,
-    # which matters only when the curve is tiny compared with its distance from the origin
-    growth = np.array([math.factorial(k) * (rate / h) ** k for k in range(orders + 1)])
-    noise = 64 * np.finfo(float).eps * magnitude * growth
-    nl = np.linalg.norm(dl, axis=1)
-    nr = np.linalg.norm(dr, axis=1)
-    scale = np.maximum.reduce([nl, nr, size * growth, noise / tol])
-    scale[0] = max(size, noise[0] / tol)
-    scale[scale == 0] = 1.0
-    jumps = np.linalg.norm(dl - dr, axis=1) / scale
-    bad = np.flatnonzero(jumps > tol)
+def _compare(left: _Limits, right: _Limits, size: float, tol: float) -> Continuity:
+    dl, dr = left.d, right.d
+    nl = _norm(dl, axis=1)
+    nr = _norm(dr, axis=1)
+    # derivative k's magnitude near the knot: the one-sided values and the bounds on both
+    # spans (position: the curve's size); a jump counts when it exceeds tol times that plus
+    # the bound of the rounding in the two one-sided values
+    base = np.maximum.reduce([nl, nr, left.scale, right.scale])
+    base[0] = size
+    floor = left.err + right.err
+    denom = base + floor / tol
+    denom[denom == 0] = 1.0
+    jumps = _norm(dl - dr, axis=1) / denom
+    bad = np.flatnonzero(~(jumps <= tol))  # a jump that cannot be measured (nan) counts
     parametric: int | float = math.inf if bad.size == 0 else int(bad[0]) - 1
     tangent_jump = curvature_jump = math.nan
     geometric = -1
     if jumps[0] <= tol:
         geometric = 0
-        tl = _unit_tangent(dl, True, scale, tol)
-        tr = _unit_tangent(dr, False, scale, tol)
+        tl = _unit_tangent(left, base, True, tol)
+        tr = _unit_tangent(right, base, False, tol)
+        moving = bool(nl[1] > tol * base[1] + left.err[1] and nr[1] > tol * base[1] + right.err[1])
         if tl is not None and tr is not None:
-            tangent_jump = float(np.linalg.norm(tl - tr))
-            if tangent_jump <= tol:
+            tangent_jump = float(_norm(tl[0] - tr[0]))
+            if tangent_jump <= tol + tl[1] + tr[1]:
                 geometric = 1
-                if orders >= 2 and nl[1] > tol * scale[1] and nr[1] > tol * scale[1]:
-                    kl, sl = _curvature_vector(dl[1], dl[2])
-                    kr, sr = _curvature_vector(dr[1], dr[2])
-                    kscale = max(float(np.linalg.norm(kl)), float(np.linalg.norm(kr)),
-                                 sl, sr, 1.0 / scale[0])
-                    curvature_jump = float(np.linalg.norm(kl - kr)) / kscale
-                    if curvature_jump <= tol:
+                if dl.shape[0] > 2 and moving:
+                    kl, sl, el = _curvature_vector(left)
+                    kr, sr, er = _curvature_vector(right)
+                    kscale = max(float(_norm(kl)), float(_norm(kr)), sl, sr,
+                                 1.0 / size if size > 0 else 0.0)
+                    curvature_jump = float(_norm(kl - kr)) / kscale if kscale else 0.0
+                    if curvature_jump <= tol + (el + er) / (kscale or 1.0):
                         geometric = 2
-        if tl is not None and nl[1] > tol * scale[1] and parametric >= 1:
+        if tl is not None and moving and parametric >= 1:
             geometric = max(geometric, int(min(parametric, 2)))
     return Continuity(parametric, geometric, tuple(float(j) for j in jumps), tangent_jump,
                       curvature_jump, tol)
-
-
-def _span_lengths(curve: BSplineCurve, u: float) -> tuple[float, float]:
-    """Lengths of the non-empty knot spans left and right of ``u``."""
-    a, b = curve.domain
-    distinct = np.unique(curve.knots[curve.degree: curve.n_control + 1])
-    left = distinct[distinct < u]
-    right = distinct[distinct > u]
-    hl = u - float(left[-1]) if left.size else (b - a)
-    hr = float(right[0]) - u if right.size else (b - a)
-    return hl, hr
 
 
 def continuity_at(curve: BSplineCurve | _CurveLike, u: float, *,
@@ -236,14 +356,9 @@ def continuity_at(curve: BSplineCurve | _CurveLike, u: float, *,
             f" [{fmt(a)}, {fmt(b)}] (use join_continuity for two curves)"
         )
     orders = _orders(c)
-    dl = c.derivatives(x if x != a else b, orders, side="left")
-    dr = c.derivatives(x, orders, side="right")
-    if c.is_periodic and x == a:
-        hl, _ = _span_lengths(c, b)
-        _, hr = _span_lengths(c, a)
-    else:
-        hl, hr = _span_lengths(c, x)
-    return _compare(dl, dr, _size(c), min(hl, hr), tol, _rate(c))
+    left = _limits(c, x if x != a else b, "left", orders)
+    right = _limits(c, x, "right", orders)
+    return _compare(left, right, c.size, tol)
 
 
 def join_continuity(a: BSplineCurve | _CurveLike, b: BSplineCurve | _CurveLike, *,
@@ -269,13 +384,9 @@ def join_continuity(a: BSplineCurve | _CurveLike, b: BSplineCurve | _CurveLike, 
     if ca.dim != cb.dim:
         raise SplineError(f"a and b must have the same dim, got {ca.dim} and {cb.dim}")
     orders = _orders(ca, cb)
-    a0, a1 = ca.domain
-    b0, b1 = cb.domain
-    dl = ca.derivatives(a1, orders, side="left")
-    dr = cb.derivatives(b0, orders, side="right")
-    hl, _ = _span_lengths(ca, a1)
-    _, hr = _span_lengths(cb, b0)
-    return _compare(dl, dr, _size(ca, cb), min(hl, hr), tol, _rate(ca, cb))
+    left = _limits(ca, ca.domain[1], "left", orders)
+    right = _limits(cb, cb.domain[0], "right", orders)
+    return _compare(left, right, max(ca.size, cb.size), tol)
 
 
 @dataclass(frozen=True)

@@ -152,3 +152,89 @@ def test_bad_input():
         continuity_at([[0, 0]], 1.0)  # type: ignore[arg-type]
     with pytest.raises(SplineError, match="same dim"):
         join_continuity(c, BezierCurve([[2.0], [3.0]]))
+
+
+# -- regression: the tolerance follows the k-th derivative's own size near the knot --------
+@st.composite
+def curves_with_one_knot(draw: st.DrawFn, max_degree: int = 10):
+    """A curve with one interior knot ``u`` of multiplicity ``m`` (1..p) among simple knots,
+    random (generic) control points, maybe rational, maybe far from the origin."""
+    p = draw(st.integers(1, max_degree))
+    m = draw(st.integers(1, p))
+    before = draw(st.integers(0, 2))
+    after = draw(st.integers(0, 2))
+    gaps = draw(st.lists(st.floats(0.05, 5.0), min_size=before + after + 2,
+                         max_size=before + after + 2))
+    start = draw(st.floats(-100, 100))
+    values = start + np.cumsum([0.0] + gaps)
+    u = float(values[before + 1])
+    inner = np.concatenate([values[1: before + 1], [u] * m, values[before + 2: -1]])
+    knots = np.concatenate([[values[0]] * (p + 1), inner, [values[-1]] * (p + 1)])
+    n = knots.size - p - 1
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    dim = draw(st.integers(1, 3))
+    ctrl = rng.normal(size=(n, dim)) * 10.0 ** draw(st.integers(-3, 3))
+    if draw(st.booleans()):
+        ctrl += 10.0 ** draw(st.integers(2, 6)) * rng.normal(size=dim)  # far from the origin
+    w = rng.uniform(0.5, 2.0, n) if draw(st.booleans()) else None
+    return BSplineCurve(ctrl, knots, p, weights=w), u, m
+
+
+@given(curves_with_one_knot())
+def test_generic_knot_of_multiplicity_m_is_exactly_c_p_minus_m(data):
+    curve, u, m = data
+    p = curve.degree
+    got = continuity_at(curve, u)
+    assert got.parametric == p - m, (got, got.jumps)
+    if curve.dim > 1:  # (a 1-D curve is straight: G2 wherever it does not turn back)
+        assert got.geometric == min(p - m, 2)
+
+
+@given(curves_with_one_knot(), st.floats(0.05, 0.95), st.integers(1, 10))
+def test_inserted_knots_are_c_infinity(data, frac, times):
+    curve, _, _ = data
+    p = curve.degree
+    a, b = curve.domain
+    u = a + frac * (b - a)
+    if np.any(np.abs(curve.knots - u) < 1e-3 * (b - a)):
+        return
+    refined = curve.insert_knot(u, min(times, p))
+    got = continuity_at(refined, u)
+    assert got.parametric == math.inf and got.geometric == 2, got.jumps
+    # the curve's own knots keep their continuity; exactly so unless the new knot cuts a
+    # much shorter span next to one (whose p-th differences then hold no digits of D^p)
+    spans = np.diff(np.unique(curve.knots))
+    for v, m in zip(*np.unique(curve.knots[p + 1: -p - 1], return_counts=True)):
+        measured = continuity_at(refined, float(v)).parametric
+        assert measured >= p - m
+        if abs(u - v) > 0.25 * spans.min():
+            assert measured == p - m
+
+
+def test_degree_6_triple_knot_is_c3_not_c_infinity():
+    # the validation battery's report: D4 jumps by ~180% of its size here, once taken for
+    # rounding against a floor of size * k! (p / h)^k
+    rng = np.random.default_rng(7)
+    p = 6
+    knots = np.concatenate([[0.0] * 7, [0.3, 1.0, 1.0, 1.0, 1.02], [2.0] * 7])
+    c = BSplineCurve(rng.normal(size=(knots.size - p - 1, 3)), knots, p)
+    got = continuity_at(c, 1.0)
+    assert got.parametric == 3
+    left, right = c.derivatives(1.0, 4, side="left")[4], c.derivatives(1.0, 4)[4]
+    assert np.linalg.norm(left - right) > 0.1 * max(np.linalg.norm(left), np.linalg.norm(right))
+
+
+def test_jump_a_millionth_of_the_derivative_is_seen():
+    # a C^(p-1) knot whose D^p jumps by 1e-6 of its size: far above rounding
+    rng = np.random.default_rng(3)
+    p = 5
+    knots = np.concatenate([[0.0] * 6, [1.0, 2.0], [3.0] * 6])
+    smooth = BSplineCurve(rng.normal(size=(6, 2)), np.concatenate([[0.0] * 6, [3.0] * 6]), p)
+    refined = smooth.insert_knot(1.0).insert_knot(2.0)
+    assert np.allclose(refined.knots, knots)
+    assert continuity_at(refined, 1.0).parametric == math.inf
+    ctrl = refined.control_points.copy()
+    ctrl[3] += 1e-6 * np.abs(ctrl).max()
+    bumped = BSplineCurve(ctrl, knots, p)
+    assert continuity_at(bumped, 1.0).parametric == p - 1
+    assert continuity_at(bumped, 2.0).parametric == p - 1
