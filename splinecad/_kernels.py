@@ -185,6 +185,25 @@ def _deboor_chunk(knots, bp, bpidx, ctrl, wts, p, u, nd, left_side, binom, out, 
         x = u[j]
         hint = _span_search(bp, x, hint, left_side)
         span = bpidx[hint]
+        if nd == 0:  # points: A2.2 and one pass over the active control points
+            _basis0(knots, p, span, x, lft, rgt, nvals)
+            o = span - p
+            if rational:
+                accw = 0.0
+                for r in range(p + 1):
+                    accw += nvals[r] * wts[o + r]
+                for c in range(dim):
+                    acc = 0.0
+                    for r in range(p + 1):
+                        acc += nvals[r] * wts[o + r] * (ctrl[o + r, c] - ctrl[o, c])
+                    out[j, 0, c] = acc / accw + ctrl[o, c]
+            else:
+                for c in range(dim):
+                    acc = 0.0
+                    for r in range(p + 1):
+                        acc += nvals[r] * ctrl[o + r, c]
+                    out[j, 0, c] = acc
+            continue
         _local_points(ctrl, wts, p, span, rational, lh)
         _local_derivatives(knots, p, span, x, ndp, lh, ndu, lft, rgt, nvals, pk, hd)
         _finish(hd, nd, rational, ctrl[span - p], binom, out, j)
@@ -203,29 +222,42 @@ def _horner_chunk(bp, invh, coef, origin, u, nd, left_side, rational, binom, out
         hint = _span_search(bp, x, hint, left_side)
         ih = invh[hint]
         s = (x - bp[hint]) * ih
+        if nd == 0 and not rational:  # the hot path: points of a polynomial curve
+            for c in range(D):
+                acc = coef[hint, p, c]
+                for k in range(p - 1, -1, -1):
+                    acc = acc * s + coef[hint, k, c]
+                out[j, 0, c] = acc
+            continue
         if nd == 0:
             for c in range(D):
                 acc = coef[hint, p, c]
                 for k in range(p - 1, -1, -1):
                     acc = acc * s + coef[hint, k, c]
                 hd[0, c] = acc
-        else:
-            # derivatives by repeated synthetic division (Horner's scheme)
-            for c in range(D):
-                for k in range(nd + 1):
-                    hd[k, c] = 0.0
-                for k in range(p, -1, -1):
-                    kmax = min(nd, p - k)
-                    for q in range(kmax, 0, -1):
-                        hd[q, c] = hd[q, c] * s + hd[q - 1, c]
-                    hd[0, c] = hd[0, c] * s + coef[hint, k, c]
-                fac = 1.0
-                scale = 1.0
-                for q in range(1, nd + 1):
-                    fac *= q
-                    scale *= ih
-                    hd[q, c] *= fac * scale
-        _finish(hd, nd, rational, origin[hint], binom, out, j)
+            w0 = hd[0, D - 1]
+            for c in range(D - 1):
+                out[j, 0, c] = hd[0, c] / w0 + origin[hint, c]
+            continue
+        # derivatives by repeated synthetic division (Horner's scheme), straight
+        # into out for a polynomial curve, into hd and then A4.2 for a rational one
+        res = hd if rational else out[j]
+        for c in range(D):
+            for k in range(nd + 1):
+                res[k, c] = 0.0
+            for k in range(p, -1, -1):
+                kmax = min(nd, p - k)
+                for q in range(kmax, 0, -1):
+                    res[q, c] = res[q, c] * s + res[q - 1, c]
+                res[0, c] = res[0, c] * s + coef[hint, k, c]
+            fac = 1.0
+            scale = 1.0
+            for q in range(1, nd + 1):
+                fac *= q
+                scale *= ih
+                res[q, c] *= fac * scale
+        if rational:
+            _finish(hd, nd, rational, origin[hint], binom, out, j)
 
 
 @nb.njit(parallel=True, cache=True, nogil=True, error_model="numpy")
