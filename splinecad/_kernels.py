@@ -195,7 +195,7 @@ def _deboor_chunk(knots, bp, bpidx, ctrl, wts, p, u, nd, left_side, binom, out, 
                 for c in range(dim):
                     acc = 0.0
                     for r in range(p + 1):
-                        acc += nvals[r] * wts[o + r] * (ctrl[o + r, c] - ctrl[o, c])
+                        acc += nvals[r] * ((ctrl[o + r, c] - ctrl[o, c]) * wts[o + r])
                     out[j, 0, c] = acc / accw + ctrl[o, c]
             else:
                 for c in range(dim):
