@@ -273,8 +273,11 @@ def periodic_extension(period_knots: FloatArray, degree: int, n_control: int) ->
     j = np.arange(n + 2 * p + 1) - p
     q, r = np.divmod(j, n)
     ext = tau[r] + q * period
-    ext[p] = tau[0]
-    ext[n + p] = tau[-1]
+    # a + (b - a) need not be b: the wrapped copies of the seam are b exactly, and the
+    # wrapped knots stay on their side of the seam (ext non-decreasing)
+    ext[n + p: n + p + int(np.count_nonzero(tau == tau[0]))] = tau[-1]
+    ext[: p + 1] = np.minimum(ext[: p + 1], tau[0])
+    ext[n + p:] = np.maximum(ext[n + p:], tau[-1])
     return ext
 
 

@@ -134,6 +134,19 @@ def test_periodic_extension_repeats_the_period(p, extra, m, data):
     knots.validate(ext, p, n + p)
 
 
+def test_periodic_extension_seam_copies_are_exact():
+    """Regression: a + (b - a) rounds one ulp below b here; the second seam copy was
+    ext[n + p + 1] = a + period < ext[n + p] = b (a decreasing knot vector)."""
+    tau = np.array([-0.7730478950856141, -0.7730478950856141, 0.828719068484703,
+                    1.0730683930843679, 2.480719588123832, 4.2716881689779465,
+                    4.2716881689779465])
+    assert tau[0] + (tau[-1] - tau[0]) < tau[-1]
+    ext = knots.periodic_extension(tau, 2, 5)
+    assert (np.diff(ext) >= 0).all()
+    assert ext[7] == ext[8] == tau[-1] and ext[2] == ext[3] == tau[0]
+    knots.validate(ext, 2, 7)
+
+
 # -- the strategies produce what they promise ------------------------------------------------
 @given(st.integers(1, 6).flatmap(lambda p: st.tuples(
     st.just(p), st.sampled_from(sst.KNOT_KINDS), st.integers(p + 1 + p + 1, p + 12))),
