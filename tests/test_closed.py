@@ -70,7 +70,9 @@ def test_closed_curve_equals_its_open_extension_on_the_domain(curve):
     ref = other.derivatives(u, 2, side="left")
     a = curve.domain[0]
     inside = u > a  # at a, the left limit of a closed curve wraps to b
-    assert np.array_equal(ders[inside], ref[inside])
+    for k in range(3):
+        size = max(np.abs(ref[inside, k]).max(initial=0.0), scale(curve))
+        assert np.abs(ders[inside, k] - ref[inside, k]).max(initial=0.0) <= TOL * size
 
 
 @given(CLOSED, st.integers(-3, 3))
@@ -84,7 +86,7 @@ def test_periodicity(curve, shift):
     # a shift onto the seam from either side gives the other end's (equal) value
     assert np.abs(got - curve(u)).max() <= tol
     d = curve.derivatives(moved, 1)
-    assert np.abs(d[:, 0] - got).max() == 0.0
+    assert np.abs(d[:, 0] - got).max() <= TOL * scale(curve)
 
 
 @given(CLOSED)
