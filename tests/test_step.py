@@ -123,6 +123,10 @@ SCALES = st.sampled_from([1e-12, 1.0, 1e12])
 def _check_both_readers(path: Path, c: BSplineCurve) -> None:
     """read_step (both modes) and OCCT's plain reader give ``c``'s arrays bit for bit."""
     c = _as3d(c)
+    w = c.periodic_weights if c.is_periodic else c.weights
+    if w is not None and (w == w[0]).all():  # OCCT holds these as non-rational (occ notes)
+        c = (BSplineCurve.closed(c.periodic_control_points, c.degree, knots=c.periodic_knots)
+             if c.is_periodic else BSplineCurve(c.control_points, c.knots, c.degree))
     for periodic in (True, False):
         (rec,) = step.read_step(path, periodic=periodic)
         assert _same_bits(rec.curve, c), periodic
@@ -217,6 +221,32 @@ def test_reads_occt_unperiodized_curves(tmp_path: Path) -> None:
     assert rec.curve.is_periodic and _same_bits(rec.curve, c)
     (raw,) = step.read_step(path, periodic=False)
     assert _same_bits(raw.curve, plain)
+
+
+def test_solid_on_a_closed_clamped_loop(tmp_path: Path) -> None:
+    """A prism on a rational clamped loop: the file reads back as a valid solid whose edge
+    curves are the written ones (the faces' pcurves keep OCCT's flags)."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
+    from OCP.BRepCheck import BRepCheck_Analyzer
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
+    from OCP.gp import gp_Vec
+    from OCP.STEPControl import STEPControl_Reader
+
+    loop = BSplineCurve([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0.3, 1.2, 0], [0, 0, 0]],
+                        knots.clamped_uniform(5, 3), 3, weights=[1, 2, 1, 3, 1])
+    face = BRepBuilderAPI_MakeFace(BRepBuilderAPI_MakeWire(occ.to_edge(loop)).Wire(), True)
+    solid = BRepPrimAPI_MakePrism(face.Face(), gp_Vec(0, 0, 1)).Shape()
+    src = [rec.curve for rec in occ.bspline_edges(solid)]
+    assert len(src) == 2 and not any(c.is_periodic for c in src)
+    path = step.write_step(solid, tmp_path / "prism.step")
+    reader = STEPControl_Reader()
+    assert reader.ReadFile(str(path)).name == "IFSelect_RetDone"
+    reader.TransferRoots()
+    assert BRepCheck_Analyzer(reader.OneShape()).IsValid()
+    for got in (_occt_plain_read(path), [rec.curve for rec in step.read_step(path)]):
+        assert len(got) == 2
+        for c in src:
+            assert any(_same_bits(g, c) and not g.is_periodic for g in got)
 
 
 def test_several_curves_and_shapes(tmp_path: Path) -> None:
