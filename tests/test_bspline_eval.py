@@ -432,3 +432,10 @@ def test_large_calls_take_the_parallel_path_and_agree(degree, rational):
     hom = scipy_spline(curve, homogeneous=True)(u[:2000])
     ref = hom[:, :3] / hom[:, 3:] if rational else hom
     assert np.abs(curve(u[:2000]) - ref).max() <= TOL * scale(curve)
+
+
+@pytest.mark.xfail(strict=True, reason="known limitation, reported: spans narrower than the"
+                   " smallest normal float (2.2e-308) overflow 1/h in the de Boor recursion")
+def test_subnormal_spans_evaluate_finitely():
+    c = BSplineCurve([[0.0], [4.0]], [0, 0, 1, 1], 1).insert_knot(5e-324)
+    assert np.isfinite(c([0.0, 5e-324, 0.5])).all()
