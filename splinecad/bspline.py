@@ -561,6 +561,8 @@ class BSplineCurve:
             )
         if times == 0:
             return self
+        if current == 0:
+            _knots.check_gaps(np.sort(np.append(self._knots, x)), "knots after inserting u")
         if self._periodic:
             return self._periodic_insert(x, times)
         hom, k = _ops.insert_knot(self._hom, self._knots, p, x, times)

@@ -178,6 +178,7 @@ def validate(knots: FloatArray, degree: int, n_control: int, *, name: str = "kno
             f"{name} must be non-decreasing: {name}[{i + 1}] = {fmt(knots[i + 1])}"
             f" < {name}[{i}] = {fmt(knots[i])}"
         )
+    check_gaps(knots, name)
     distinct, mults = multiplicities(knots)
     if (mults > p + 1).any():
         j = int(np.argmax(mults > p + 1))
@@ -189,6 +190,24 @@ def validate(knots: FloatArray, degree: int, n_control: int, *, name: str = "kno
         raise DomainError(
             f"{name} give an empty domain: {name}[degree] = {name}[{p}] = {fmt(knots[p])}"
             f" and {name}[n] = {name}[{n}] = {fmt(knots[n])}"
+        )
+
+
+#: Distinct knots closer than this (the smallest normal float) are refused:
+#: the span's 1/h overflows in every evaluation scheme.
+MIN_GAP = float(np.finfo(np.float64).tiny)
+
+
+def check_gaps(knots: FloatArray, name: str = "knots") -> None:
+    """Raise :class:`KnotVectorError` when two distinct knots are closer than :data:`MIN_GAP`."""
+    d = np.diff(knots)
+    bad = (d > 0) & (d < MIN_GAP)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise KnotVectorError(
+            f"{name}[{i}] = {knots[i]!r} and {name}[{i + 1}] = {knots[i + 1]!r} are distinct but"
+            f" closer than the smallest normal float {MIN_GAP!r}; make them equal (a repeated"
+            " knot) or move them apart"
         )
 
 
@@ -295,6 +314,7 @@ def validate_periodic(period_knots: FloatArray, degree: int, n_control: int,
             f"{name} must be non-decreasing: {name}[{i + 1}] = {fmt(period_knots[i + 1])}"
             f" < {name}[{i}] = {fmt(period_knots[i])}"
         )
+    check_gaps(period_knots, name)
     distinct, mults = multiplicities(period_knots)
     if distinct.size < 2:
         raise DomainError(f"{name} give an empty period: all knots equal {fmt(distinct[0])}")

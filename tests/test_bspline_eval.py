@@ -28,6 +28,7 @@ from scipy.interpolate import BSpline
 
 from splinecad import BSplineCurve, basis, knots
 from splinecad import strategies as sst
+from splinecad.errors import KnotVectorError
 
 TOL = 1e-12
 
@@ -434,8 +435,12 @@ def test_large_calls_take_the_parallel_path_and_agree(degree, rational):
     assert np.abs(curve(u[:2000]) - ref).max() <= TOL * scale(curve)
 
 
-@pytest.mark.xfail(strict=True, reason="known limitation, reported: spans narrower than the"
-                   " smallest normal float (2.2e-308) overflow 1/h in the de Boor recursion")
-def test_subnormal_spans_evaluate_finitely():
-    c = BSplineCurve([[0.0], [4.0]], [0, 0, 1, 1], 1).insert_knot(5e-324)
-    assert np.isfinite(c([0.0, 5e-324, 0.5])).all()
+def test_subnormal_spans_are_refused():
+    # a span narrower than the smallest normal float overflows 1/h in every
+    # evaluation scheme: such knots are refused with a clear error instead
+    line = BSplineCurve([[0.0], [4.0]], [0, 0, 1, 1], 1)
+    with pytest.raises(KnotVectorError, match="smallest normal float"):
+        line.insert_knot(5e-324)
+    with pytest.raises(KnotVectorError, match="smallest normal float"):
+        BSplineCurve([[0.0], [1.0], [4.0]], [0, 0, 5e-324, 1, 1], 1)
+    assert np.isfinite(line.insert_knot(1e-300)([0.0, 1e-300, 0.5])).all()
