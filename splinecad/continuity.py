@@ -13,7 +13,9 @@ points themselves, which dominates far from the origin).  A jump in the k-th
 derivative counts when it exceeds ``tol`` times the k-th derivative's size
 near the knot -- the larger one-sided value and the largest k-th derivative
 control point of the two adjacent spans (for a rational curve, the terms of
-the Leibniz formula at the knot) -- plus the two rounding bounds.  Every
+the Leibniz formula at the knot) -- plus the two rounding bounds.  At a knot
+of multiplicity m the result is never below the C^(p - m) that the
+multiplicity guarantees.  Every
 order up to the degree is compared (up to ``2 p + 1`` for rational curves);
 when all agree the two pieces are the same polynomial (rational) function
 and ``parametric`` is ``math.inf``.
@@ -50,8 +52,9 @@ FloatArray = NDArray[np.float64]
 #: Default relative tolerance for comparing one-sided derivatives.
 DEFAULT_TOL = 1e-12
 
-#: Unit roundoff of float64.
+#: Unit roundoff of float64 and the bound of an underflow in one operation.
 _U = float(np.finfo(float).eps) / 2
+_ETA = float(np.finfo(float).smallest_subnormal)
 
 #: Rounding assumed in the data: each control-point coordinate and weight is taken to be
 #: exact up to this many units of roundoff of its magnitude, what the operation that made
@@ -198,10 +201,14 @@ def _limits(curve: BSplineCurve, x: float, side: str, orders: int) -> _Limits:
     pts = np.asarray(curve.control_points[span - p: span + 1], dtype=np.float64)
     dim = pts.shape[1]
     delta = DATA_ULPS * _U
+    # a rounded coordinate is known to delta of its magnitude; an operation that made it
+    # (knot insertion: a combination of two neighbours) rounds on the neighbours' scale,
+    # so the span's largest magnitude is used for all its points
+    mag = np.abs(pts).max(axis=0)
     if curve.weights is None:
         center = np.zeros(dim)
         q_pts = pts
-        q_err = delta * np.abs(pts)
+        q_err = np.broadcast_to(delta * mag + DATA_ULPS * _ETA, pts.shape)  # (underflow)
     else:
         w = np.asarray(curve.weights[span - p: span + 1], dtype=np.float64)[:, None]
         center = 0.5 * (pts.max(axis=0) + pts.min(axis=0))
@@ -210,9 +217,9 @@ def _limits(curve: BSplineCurve, x: float, side: str, orders: int) -> _Limits:
         # the curve is held (and its operations round) in homogeneous form about the
         # whole control polygon's centre: data rounding is relative to that, too
         whole = curve.control_points
-        held = np.abs(pts - 0.5 * (whole.max(axis=0) + whole.min(axis=0)))
+        held = np.abs(pts - 0.5 * (whole.max(axis=0) + whole.min(axis=0))).max(axis=0)
         q_err = np.hstack([_gamma(2) * np.abs(q_pts[:, :dim])
-                           + delta * (np.abs(pts) + held) * w, delta * w])
+                           + (delta * (mag + held) + DATA_ULPS * _ETA) * w, delta * w])
     ndu = _basis_triangle(knots, p, span, x)
     width = q_pts.shape[1]
     hd = np.zeros((orders + 1, width))
@@ -223,12 +230,12 @@ def _limits(curve: BSplineCurve, x: float, side: str, orders: int) -> _Limits:
             f = np.array([(p - k + 1) / (float(knots[span + r + 1] - knots[span - p + r + k]))
                           for r in range(p - k + 1)])[:, None]
             new = f * (q_pts[1:] - q_pts[:-1])
-            q_err = np.abs(f) * (q_err[1:] + q_err[:-1]) + _gamma(4) * np.abs(new)
+            q_err = np.abs(f) * (q_err[1:] + q_err[:-1]) + _gamma(4) * np.abs(new) + 2 * _ETA
             q_pts = new
         nk = np.array(ndu[p - k])[:, None]
         hd[k] = (nk * q_pts).sum(axis=0)
         herr[k] = (nk * q_err).sum(axis=0) + _gamma(6 * (p - k) + 1) * (
-            nk * np.abs(q_pts)).sum(axis=0)
+            nk * np.abs(q_pts)).sum(axis=0) + (p - k + 1) * _ETA
         hscale[k] = float(_norm(q_pts[:, :dim], axis=1).max())
     if curve.weights is None:
         return _Limits(hd, _norm(herr, axis=1), hscale)
@@ -284,7 +291,8 @@ def _curvature_vector(lim: _Limits) -> tuple[FloatArray, float, float]:
         return k, n2 / n1 / n1, bound
 
 
-def _compare(left: _Limits, right: _Limits, size: float, tol: float) -> Continuity:
+def _compare(left: _Limits, right: _Limits, size: float, tol: float,
+             guaranteed: int = -1) -> Continuity:
     dl, dr = left.d, right.d
     nl = _norm(dl, axis=1)
     nr = _norm(dr, axis=1)
@@ -296,9 +304,14 @@ def _compare(left: _Limits, right: _Limits, size: float, tol: float) -> Continui
     floor = left.err + right.err
     denom = base + floor / tol
     denom[denom == 0] = 1.0
-    jumps = _norm(dl - dr, axis=1) / denom
-    bad = np.flatnonzero(~(jumps <= tol))  # a jump that cannot be measured (nan) counts
+    dist = _norm(dl - dr, axis=1)
+    jumps = dist / denom
+    # a jump that cannot be measured (nan) counts as one; below ``guaranteed`` (C^(p - m)
+    # at a knot of multiplicity m, which the multiplicity guarantees) nothing is measured
+    bad = np.flatnonzero(~(jumps <= tol))
     parametric: int | float = math.inf if bad.size == 0 else int(bad[0]) - 1
+    if parametric < guaranteed:
+        parametric = guaranteed
     tangent_jump = curvature_jump = math.nan
     geometric = -1
     if jumps[0] <= tol:
@@ -358,7 +371,8 @@ def continuity_at(curve: BSplineCurve | _CurveLike, u: float, *,
     orders = _orders(c)
     left = _limits(c, x if x != a else b, "left", orders)
     right = _limits(c, x, "right", orders)
-    return _compare(left, right, c.size, tol)
+    multiplicity = int(np.count_nonzero(c.knots == x))
+    return _compare(left, right, c.size, tol, c.degree - multiplicity)
 
 
 def join_continuity(a: BSplineCurve | _CurveLike, b: BSplineCurve | _CurveLike, *,

@@ -196,19 +196,17 @@ def test_inserted_knots_are_c_infinity(data, frac, times):
     p = curve.degree
     a, b = curve.domain
     u = a + frac * (b - a)
-    if np.any(np.abs(curve.knots - u) < 1e-3 * (b - a)):
+    if np.any(curve.knots == u):
         return
     refined = curve.insert_knot(u, min(times, p))
     got = continuity_at(refined, u)
     assert got.parametric == math.inf and got.geometric == 2, got.jumps
-    # the curve's own knots keep their continuity; exactly so unless the new knot cuts a
-    # much shorter span next to one (whose p-th differences then hold no digits of D^p)
-    spans = np.diff(np.unique(curve.knots))
+    # the curve's own knots keep at least their guaranteed continuity (exactly C^(p - m)
+    # is not promised: a genuine jump of D^p next to a much shorter piece, or a piece
+    # whose control points crowd together, may be smaller than what the data's rounding
+    # can produce there)
     for v, m in zip(*np.unique(curve.knots[p + 1: -p - 1], return_counts=True)):
-        measured = continuity_at(refined, float(v)).parametric
-        assert measured >= p - m
-        if abs(u - v) > 0.25 * spans.min():
-            assert measured == p - m
+        assert continuity_at(refined, float(v)).parametric >= p - m
 
 
 def test_degree_6_triple_knot_is_c3_not_c_infinity():
