@@ -2,10 +2,12 @@
 
 Two paths, both exact to rounding:
 
-* ``deboor_*``: per parameter, find the span, build the basis functions and
-  their derivatives by The NURBS Book A2.2/A2.3, and combine the ``degree + 1``
-  active control points.  Works for any degree.
-* ``horner_*``: each non-empty span is converted once into a polynomial in the
+* ``_deboor_chunk``: per parameter, find the span, build the basis functions
+  (The NURBS Book A2.2) and, for derivatives, the derivative control points
+  from differences (eq. 3.8), and combine the ``degree + 1`` active control
+  points.  Works for any degree.  Rational curves are taken in homogeneous
+  form about each span's first control point and divided by A4.2.
+* ``_horner_chunk``: each non-empty span is converted once into a polynomial in the
   local variable ``s = (u - u_i) / h_i`` on [0, 1]; evaluation is then a
   Horner loop.  Used for low degrees, where the power basis on [0, 1] loses
   nothing measurable (its coefficients stay within a small factor of the
@@ -13,12 +15,15 @@ Two paths, both exact to rounding:
 
 Spans are searched with a hint (the previous parameter's span), so sorted
 parameters cost O(1) each and unsorted ones O(log n).  Kernels compile lazily
-on first use and are cached on disk.
+on first use and are cached on disk; they release the GIL, and large calls run
+in contiguous chunks on a small thread pool.
 """
 
 from __future__ import annotations
 
+import os
 import threading
+from concurrent.futures import ThreadPoolExecutor
 
 import numba as nb
 import numpy as np
@@ -260,30 +265,6 @@ def _horner_chunk(bp, invh, coef, origin, u, nd, left_side, rational, binom, out
             _finish(hd, nd, rational, origin[hint], binom, out, j)
 
 
-@nb.njit(parallel=True, cache=True, nogil=True, error_model="numpy")
-def _deboor_parallel(knots, bp, bpidx, ctrl, wts, p, u, nd, left_side, binom, out, nchunks):
-    m = u.shape[0]
-    size = (m + nchunks - 1) // nchunks
-    for ci in nb.prange(nchunks):
-        start = ci * size
-        stop = min(m, start + size)
-        if start < stop:
-            _deboor_chunk(knots, bp, bpidx, ctrl, wts, p, u, nd, left_side, binom, out, start,
-                          stop)
-
-
-@nb.njit(parallel=True, cache=True, nogil=True, error_model="numpy")
-def _horner_parallel(bp, invh, coef, origin, u, nd, left_side, rational, binom, out, nchunks):
-    m = u.shape[0]
-    size = (m + nchunks - 1) // nchunks
-    for ci in nb.prange(nchunks):
-        start = ci * size
-        stop = min(m, start + size)
-        if start < stop:
-            _horner_chunk(bp, invh, coef, origin, u, nd, left_side, rational, binom, out, start,
-                          stop)
-
-
 @nb.njit(cache=True, nogil=True, error_model="numpy")
 def _span_coefficients(knots, bp, bpidx, ctrl, wts, p, coef, origin):
     """coef[i, k] = h_i^k / k! * (k-th homogeneous derivative at bp[i]+)."""
@@ -314,11 +295,25 @@ def _span_coefficients(knots, bp, bpidx, ctrl, wts, p, coef, origin):
 
 PARALLEL_THRESHOLD = 20000
 
-# numba's default threading layer (workqueue) must not launch parallel kernels
-# from two threads at once; a caller that finds the lock taken runs serially.
-_PARALLEL_LOCK = threading.Lock()
-
 _NO_WEIGHTS = np.empty(0)
+_POOL: ThreadPoolExecutor | None = None
+_POOL_LOCK = threading.Lock()
+
+
+def _threads() -> int:
+    cpus = os.cpu_count() or 1
+    return max(1, min(cpus, int(getattr(nb.config, "NUMBA_NUM_THREADS", cpus))))
+
+
+def _pool() -> ThreadPoolExecutor:
+    """A shared thread pool: the kernels release the GIL (nogil), so chunks run
+    in parallel without compiling separate parallel (prange) kernels."""
+    global _POOL
+    with _POOL_LOCK:
+        if _POOL is None:
+            _POOL = ThreadPoolExecutor(max_workers=_threads(),
+                                       thread_name_prefix="splinecad-eval")
+        return _POOL
 
 
 def _binomials(nd):
@@ -334,7 +329,8 @@ def evaluate(knots, bp, bpidx, ctrl, weights, degree, u, nd, left_side, coef=Non
 
     ``ctrl`` are Cartesian control points, ``weights`` None for a
     non-rational curve; ``coef``/``origin``/``invh`` from
-    :func:`span_polynomials` select the Horner kernel.
+    :func:`span_polynomials` select the Horner kernel.  Large calls are split
+    into contiguous chunks evaluated on a thread pool.
     """
     m = u.shape[0]
     dim = ctrl.shape[1]
@@ -344,21 +340,23 @@ def evaluate(knots, bp, bpidx, ctrl, weights, degree, u, nd, left_side, coef=Non
     wts = _NO_WEIGHTS if weights is None else weights
     rational = weights is not None
     binom = _binomials(nd)
-    if m >= PARALLEL_THRESHOLD and _PARALLEL_LOCK.acquire(blocking=False):
-        try:
-            nchunks = max(2, 4 * nb.get_num_threads())
-            if coef is not None:
-                _horner_parallel(bp, invh, coef, origin, u, nd, left_side, rational, binom, out,
-                                 nchunks)
-            else:
-                _deboor_parallel(knots, bp, bpidx, ctrl, wts, degree, u, nd, left_side, binom,
-                                 out, nchunks)
-        finally:
-            _PARALLEL_LOCK.release()
-    elif coef is not None:
-        _horner_chunk(bp, invh, coef, origin, u, nd, left_side, rational, binom, out, 0, m)
-    else:
-        _deboor_chunk(knots, bp, bpidx, ctrl, wts, degree, u, nd, left_side, binom, out, 0, m)
+
+    def run(start, stop):
+        if coef is not None:
+            _horner_chunk(bp, invh, coef, origin, u, nd, left_side, rational, binom, out,
+                          start, stop)
+        else:
+            _deboor_chunk(knots, bp, bpidx, ctrl, wts, degree, u, nd, left_side, binom, out,
+                          start, stop)
+
+    threads = _threads()
+    if m < PARALLEL_THRESHOLD or threads == 1:
+        run(0, m)
+        return out
+    bounds = np.linspace(0, m, 2 * threads + 1).astype(np.int64)
+    futures = [_pool().submit(run, int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:])]
+    for f in futures:
+        f.result()
     return out
 
 
