@@ -14,29 +14,18 @@ and the first call on a cold JIT cache, in a fresh process.
 from __future__ import annotations
 
 import os
-import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from collections.abc import Callable
 
 import numpy as np
+from _timing import median_time  # noqa: E402  (benchmarks/ is on sys.path)
 from scipy.interpolate import BSpline
 
 from splinecad import BSplineCurve, knots
 
 REPEATS = 7
-
-
-def median_time(fn: Callable[[], object], repeats: int = REPEATS) -> float:
-    fn()  # warm-up (JIT, caches)
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 def _agree(a: np.ndarray, b: np.ndarray, scale: float, what: str) -> float:

@@ -21,6 +21,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+from _timing import median_time  # noqa: E402  (benchmarks/ is on sys.path)
 
 N_POINTS = 100_000
 REPEATS = 15
@@ -33,16 +34,6 @@ def _points(n: int, seed: int = 0) -> np.ndarray:
     loop = np.stack([np.cos(a) * (3 + np.cos(5 * a)), np.sin(a) * (3 + np.cos(5 * a)),
                      np.sin(7 * a)], axis=1)
     return loop + rng.normal(scale=0.1 / n, size=loop.shape)
-
-
-def _median_time(fn: Callable[[], Any], repeats: int = REPEATS) -> float:
-    fn()  # warm up (numba compilation, imports)
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
 
 
 def _paired_times(fn_a: Callable[[], Any], fn_b: Callable[[], Any],
@@ -96,7 +87,7 @@ def _occt_periodic(points: np.ndarray, params: np.ndarray) -> dict[str, Any]:
             raise RuntimeError("GeomAPI_Interpolate failed")
         return interp.Curve()
 
-    seconds = _median_time(build, repeats=3)
+    seconds = median_time(build, repeats=3)
     curve = build()
     first, last = curve.FirstParameter(), curve.LastParameter()
     start = curve.Copy()

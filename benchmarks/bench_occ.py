@@ -19,28 +19,17 @@ Run: ``python benchmarks/bench_occ.py`` (or through ``benchmarks/run.py``).
 
 from __future__ import annotations
 
-import statistics
 import tempfile
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from _timing import median_time  # noqa: E402  (benchmarks/ is on sys.path)
 
 from splinecad import BSplineCurve, knots, occ, step
 
 REPEATS = 5
 N_OCCT = 100_000
-
-
-def median_time(fn: Callable[[], object], repeats: int = REPEATS) -> float:
-    fn()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 def evaluation_rows() -> list[tuple[str, float, str]]:

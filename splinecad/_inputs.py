@@ -106,3 +106,20 @@ def readonly(arr: FloatArray) -> FloatArray:
     """Mark ``arr`` read-only and return it."""
     arr.flags.writeable = False
     return arr
+
+
+def check_increasing(values: FloatArray, name: str, error: type[Exception], *,
+                     strict: bool) -> None:
+    """Raise ``error`` naming the first pair of ``values`` out of order.
+
+    ``strict`` asks for strictly increasing values, otherwise non-decreasing.
+    """
+    d = np.diff(values)
+    bad = d <= 0 if strict else d < 0
+    if bad.any():
+        i = int(np.argmax(bad))
+        rule, op = ("strictly increasing", "<=") if strict else ("non-decreasing", "<")
+        raise error(
+            f"{name} must be {rule}: {name}[{i + 1}] = {fmt(values[i + 1])}"
+            f" {op} {name}[{i}] = {fmt(values[i])}"
+        )

@@ -32,7 +32,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._inputs import as_count, as_float_array, check_finite, fmt, readonly
+from ._inputs import as_count, as_float_array, check_finite, check_increasing, fmt, readonly
 from .bezier import BezierCurve
 from .bspline import BSplineCurve
 from .errors import DimensionError, DomainError, InterpolationError, ParameterError, TangentError
@@ -219,13 +219,7 @@ def _as_parameters(parameters: ArrayLike, count: int) -> FloatArray:
         raise ParameterError(
             f"parameters must have one value per point ({count}), got shape {t.shape}"
         )
-    d = np.diff(t)
-    if (d <= 0).any():
-        i = int(np.argmax(d <= 0))
-        raise ParameterError(
-            f"parameters must be strictly increasing: parameters[{i + 1}] = {fmt(t[i + 1])}"
-            f" <= parameters[{i}] = {fmt(t[i])}"
-        )
+    check_increasing(t, "parameters", ParameterError, strict=True)
     return t
 
 

@@ -39,7 +39,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._inputs import as_float_array, check_finite, fmt
+from ._inputs import as_float_array, check_finite, check_increasing
 from .bspline import BSplineCurve
 from .errors import DimensionError, InterpolationError, ParameterError, TangentError
 
@@ -144,13 +144,7 @@ def _parameters(pts: FloatArray, diffs: FloatArray, method: ParameterMethod | Ar
             f"parameters must have {count} values ({what}; {pts.shape[0]} points), got shape"
             f" {t.shape}"
         )
-    d = np.diff(t)
-    if (d <= 0).any():
-        i = int(np.argmax(d <= 0))
-        raise ParameterError(
-            f"parameters must be strictly increasing: parameters[{i + 1}] = {fmt(t[i + 1])}"
-            f" <= parameters[{i}] = {fmt(t[i])}"
-        )
+    check_increasing(t, "parameters", ParameterError, strict=True)
     return t
 
 

@@ -23,7 +23,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._inputs import as_degree, as_float_array, fmt
+from ._inputs import as_degree, as_float_array, check_increasing, fmt
 from .errors import DegreeError, DimensionError, DomainError, KnotVectorError
 
 __all__ = [
@@ -111,13 +111,7 @@ def clamped_from_parameters(parameters: ArrayLike, degree: int) -> FloatArray:
         raise DimensionError(
             f"parameters must have at least degree + 1 = {p + 1} entries, got {u.size}"
         )
-    d = np.diff(u)
-    if (d <= 0).any():
-        i = int(np.argmax(d <= 0))
-        raise KnotVectorError(
-            f"parameters must be strictly increasing: parameters[{i + 1}] = {fmt(u[i + 1])}"
-            f" <= parameters[{i}] = {fmt(u[i])}"
-        )
+    check_increasing(u, "parameters", KnotVectorError, strict=True)
     m = u.size - 1
     c = np.concatenate([[0.0], np.cumsum(u)])
     inner = (c[1 + p: m + 1] - c[1: m + 1 - p]) / p if m > p else np.empty(0)
@@ -171,13 +165,7 @@ def validate(knots: FloatArray, degree: int, n_control: int, *, name: str = "kno
             f"{name} must have len(control_points) + degree + 1 = {n} + {p} + 1 = {expected}"
             f" entries, got {knots.size}"
         )
-    d = np.diff(knots)
-    if (d < 0).any():
-        i = int(np.argmax(d < 0))
-        raise KnotVectorError(
-            f"{name} must be non-decreasing: {name}[{i + 1}] = {fmt(knots[i + 1])}"
-            f" < {name}[{i}] = {fmt(knots[i])}"
-        )
+    check_increasing(knots, name, KnotVectorError, strict=False)
     check_gaps(knots, name)
     distinct, mults = multiplicities(knots)
     if (mults > p + 1).any():
@@ -307,13 +295,7 @@ def validate_periodic(period_knots: FloatArray, degree: int, n_control: int,
     n = n_control
     if period_knots.ndim != 1:
         raise KnotVectorError(f"{name} must be a flat 1-D vector, got shape {period_knots.shape}")
-    d = np.diff(period_knots)
-    if (d < 0).any():
-        i = int(np.argmax(d < 0))
-        raise KnotVectorError(
-            f"{name} must be non-decreasing: {name}[{i + 1}] = {fmt(period_knots[i + 1])}"
-            f" < {name}[{i}] = {fmt(period_knots[i])}"
-        )
+    check_increasing(period_knots, name, KnotVectorError, strict=False)
     check_gaps(period_knots, name)
     distinct, mults = multiplicities(period_knots)
     if distinct.size < 2:

@@ -359,6 +359,7 @@ def write_step(curves_or_shapes: Any, path: str | os.PathLike[str], *,
     comp, values, sources = _shapes(curves_or_shapes)
     saved = _step_units()
     try:
+        quiet = _quiet_messages()
         # no unit conversion: a factor of exactly 1 keeps every real bit for bit
         Interface_Static.SetCVal_s("write.step.unit", "MM")
         Interface_Static.SetCVal_s("xstep.cascade.unit", "MM")
@@ -387,7 +388,30 @@ def write_step(curves_or_shapes: Any, path: str | os.PathLike[str], *,
     finally:
         Interface_Static.SetCVal_s("write.step.unit", saved[0])
         Interface_Static.SetCVal_s("xstep.cascade.unit", saved[1])
+        quiet.close()
     return target
+
+
+class _QuietMessages:
+    """Silence OCCT's transfer statistics on stdout (restored by ``close``)."""
+
+    def __init__(self) -> None:
+        from OCP.Message import Message, Message_Gravity
+
+        printers = Message.DefaultMessenger_s().Printers()
+        self._saved = []
+        it = printers.cbegin() if hasattr(printers, "cbegin") else iter(printers)
+        for printer in it:
+            self._saved.append((printer, printer.GetTraceLevel()))
+            printer.SetTraceLevel(Message_Gravity.Message_Fail)
+
+    def close(self) -> None:
+        for printer, level in self._saved:
+            printer.SetTraceLevel(level)
+
+
+def _quiet_messages() -> _QuietMessages:
+    return _QuietMessages()
 
 
 def read_step(path: str | os.PathLike[str], *, periodic: bool = True,
