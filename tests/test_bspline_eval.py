@@ -22,6 +22,7 @@ from math import comb
 
 import numpy as np
 import pytest
+from _support import hodograph_scales, knots_and_random, scale
 from hypothesis import given
 from hypothesis import strategies as st
 from scipy.interpolate import BSpline
@@ -33,35 +34,10 @@ from splinecad.errors import KnotVectorError
 TOL = 1e-12
 
 
-def scale(curve: BSplineCurve) -> float:
-    return max(curve.size, float(np.abs(curve.control_points).max()), 1e-300)
 
 
-def hodograph_scales(ctrl: np.ndarray, k: np.ndarray, p: int, nmax: int) -> list[float]:
-    """max |P^(j)| of the j-th hodograph's control points, j = 0..nmax (0/0 -> 0)."""
-    out = [float(np.abs(ctrl).max())]
-    c = np.asarray(ctrl, dtype=float)
-    t = np.asarray(k, dtype=float)
-    q = p
-    for _ in range(nmax):
-        if q == 0:
-            out.append(0.0)
-            continue
-        dt = t[q + 1: q + c.shape[0]] - t[1: c.shape[0]]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            c = np.where(dt[:, None] > 0, q * np.diff(c, axis=0) / dt[:, None], 0.0)
-        t = t[1:-1]
-        q -= 1
-        out.append(float(np.abs(c).max()) if c.size else 0.0)
-    return out
 
 
-def sample_parameters(curve: BSplineCurve, extra: int = 9, seed: int = 0) -> np.ndarray:
-    a, b = curve.domain
-    k = curve.knots
-    at = np.unique(k[(k >= a) & (k <= b)])
-    rng = np.random.default_rng(seed)
-    return np.concatenate([at, rng.uniform(a, b, extra)])
 
 
 def scipy_spline(curve: BSplineCurve, homogeneous: bool = False) -> BSpline:
@@ -444,3 +420,7 @@ def test_subnormal_spans_are_refused():
     with pytest.raises(KnotVectorError, match="smallest normal float"):
         BSplineCurve([[0.0], [1.0], [4.0]], [0, 0, 5e-324, 1, 1], 1)
     assert np.isfinite(line.insert_knot(1e-300)([0.0, 1e-300, 0.5])).all()
+
+
+def sample_parameters(curve: BSplineCurve, extra: int = 9, seed: int = 0) -> np.ndarray:
+    return knots_and_random(curve, extra, seed)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _support import scale
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
@@ -23,8 +24,6 @@ from splinecad import strategies as sst
 TOL = 1e-12
 
 
-def scale(curve: BSplineCurve) -> float:
-    return max(curve.size, float(np.abs(curve.control_points).max()), 1e-300)
 
 
 def probe(curve: BSplineCurve, *others: BSplineCurve, count: int = 20) -> np.ndarray:

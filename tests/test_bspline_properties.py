@@ -15,6 +15,7 @@ Tolerances: 1e-12 times ``max(curve.size, max |P|)``; for the k-th derivative
 from __future__ import annotations
 
 import numpy as np
+from _support import hodograph_scales, knots_and_random, scale
 from hypothesis import assume, given
 from hypothesis import strategies as st
 from scipy.optimize import nnls
@@ -25,8 +26,6 @@ from splinecad import strategies as sst
 TOL = 1e-12
 
 
-def scale(curve: BSplineCurve) -> float:
-    return max(curve.size, float(np.abs(curve.control_points).max()), 1e-300)
 
 
 def hom_control_points(curve: BSplineCurve) -> np.ndarray:
@@ -36,27 +35,8 @@ def hom_control_points(curve: BSplineCurve) -> np.ndarray:
     return np.hstack([curve.control_points * w[:, None], w[:, None]])
 
 
-def hodograph_scales(ctrl: np.ndarray, k: np.ndarray, p: int, nmax: int) -> list[float]:
-    """max |P^(j)| of the j-th hodograph's control points, j = 0..nmax (0/0 -> 0)."""
-    out = [float(np.abs(ctrl).max())]
-    c, t, q = np.asarray(ctrl, dtype=float), np.asarray(k, dtype=float), p
-    for _ in range(nmax):
-        if q == 0:
-            out.append(0.0)
-            continue
-        dt = t[q + 1: q + c.shape[0]] - t[1: c.shape[0]]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            c = np.where(dt[:, None] > 0, q * np.diff(c, axis=0) / dt[:, None], 0.0)
-        t, q = t[1:-1], q - 1
-        out.append(float(np.abs(c).max()) if c.size else 0.0)
-    return out
 
 
-def sample(curve: BSplineCurve, count: int = 25, seed: int = 0) -> np.ndarray:
-    a, b = curve.domain
-    k = curve.knots
-    at = np.unique(k[(k >= a) & (k <= b)])
-    return np.concatenate([at, np.random.default_rng(seed).uniform(a, b, count)])
 
 
 def replace_points(curve: BSplineCurve, ctrl: np.ndarray) -> BSplineCurve:
@@ -274,3 +254,7 @@ def test_order_collinear_control_points_give_a_straight_piece(curve, data):
     # and the far end of the span, as a left limit
     end = c.derivatives(k[span + 1], 0, side="left")[0] - origin
     assert np.linalg.norm(end - (end @ direction) * direction) <= TOL * scale(c)
+
+
+def sample(curve: BSplineCurve, count: int = 25, seed: int = 0) -> np.ndarray:
+    return knots_and_random(curve, count, seed)

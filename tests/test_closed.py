@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _support import knots_and_random, scale
 from hypothesis import given
 from hypothesis import strategies as st
 from scipy.interpolate import BSpline
@@ -31,8 +32,6 @@ GENERIC = sst.closed_curves(degree=st.integers(1, 6), dim=st.integers(1, 3),
                             generic=True)
 
 
-def scale(curve: BSplineCurve) -> float:
-    return max(curve.size, float(np.abs(curve.control_points).max()), 1e-300)
 
 
 def open_equivalent(curve: BSplineCurve) -> BSplineCurve:
@@ -40,11 +39,6 @@ def open_equivalent(curve: BSplineCurve) -> BSplineCurve:
     return BSplineCurve(curve.control_points, curve.knots, curve.degree, weights=curve.weights)
 
 
-def sample(curve: BSplineCurve, count: int = 20) -> np.ndarray:
-    a, b = curve.domain
-    k = curve.knots
-    at = np.unique(k[(k >= a) & (k <= b)])
-    return np.concatenate([at, np.random.default_rng(3).uniform(a, b, count)])
 
 
 def test_closed_attributes():
@@ -208,3 +202,7 @@ def test_uniform_closed_curve_is_shift_invariant(degree):
     s = BSplineCurve.closed(np.roll(P, -1, axis=0), degree)
     u = np.linspace(0, c.period, 31)
     assert np.abs(s(u) - c(u + 1)).max() <= TOL * scale(c) * 10
+
+
+def sample(curve: BSplineCurve, count: int = 20) -> np.ndarray:
+    return knots_and_random(curve, count, 3)
