@@ -300,6 +300,18 @@ _POOL: ThreadPoolExecutor | None = None
 _POOL_LOCK = threading.Lock()
 
 
+def _forget_pool_after_fork() -> None:
+    # a forked child inherits the pool object but none of its threads: work
+    # submitted to it would wait forever, so the child makes a fresh pool
+    global _POOL, _POOL_LOCK
+    _POOL = None
+    _POOL_LOCK = threading.Lock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_pool_after_fork)
+
+
 def _threads() -> int:
     cpus = os.cpu_count() or 1
     return max(1, min(cpus, int(getattr(nb.config, "NUMBA_NUM_THREADS", cpus))))

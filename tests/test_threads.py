@@ -1,0 +1,54 @@
+"""Large evaluations run in chunks on a thread pool: threads and fork must be safe."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+import threading
+
+import numpy as np
+
+from splinecad import BSplineCurve, knots
+
+
+def test_concurrent_calls_from_threads_agree() -> None:
+    rng = np.random.default_rng(4)
+    c = BSplineCurve(rng.normal(size=(300, 3)), knots.clamped_uniform(300, 3), 3)
+    u = rng.random(60_000)  # above the chunking threshold
+    ref = np.concatenate([c(part) for part in np.split(u, 60)])  # serial path
+    results: list[np.ndarray] = []
+
+    def work() -> None:
+        results.append(c.derivatives(u, 2)[:, 0])
+
+    threads = [threading.Thread(target=work) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=60)
+    assert len(results) == 4
+    for r in results:
+        assert np.array_equal(r, ref)
+
+
+def test_a_forked_child_can_evaluate_after_the_parent_did() -> None:
+    # a child inherits the pool object without its threads; it must not wait forever
+    code = textwrap.dedent("""
+        import multiprocessing as mp
+        import numpy as np
+        from splinecad import BSplineCurve, knots
+        c = BSplineCurve(np.random.rand(100, 3), knots.clamped_uniform(100, 3), 3)
+        u = np.linspace(0, 1, 100_000)
+        ref = float(c(u).sum())
+        def work(_):
+            return float(c(u).sum())
+        if __name__ == "__main__":
+            with mp.get_context("fork").Pool(2) as pool:
+                assert pool.map(work, range(2)) == [ref, ref]
+            print("ok")
+    """)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "ok"
