@@ -72,6 +72,12 @@ def _versus_occt(ctx: Context, name: str, quantity: str, groups: list[tuple[Floa
                                 f" degree {c.degree}; {exact_note}")
         res.occt_figure = float(worst_occ.max())
         return res
+    if exact_mine <= TOL:
+        # both are within the tolerance of the exact values, so they may differ from
+        # each other by up to twice it: splinecad is judged against the exact oracle
+        return result(name, exact_mine, quantity.replace("vs OCCT", "vs exact"), count=count,
+                      detail=f"vs OCCT per order {per} (both within tolerance of exact);"
+                             f" {exact_note}")
     res = result(name, float(worst_occ.max()), quantity, count=count,
                  detail=f"worst order D{k}; per order {per}; {exact_note}")
     return res
@@ -168,8 +174,9 @@ def eval_scipy(ctx: Context) -> CheckResult:
     quantity = "max relative error of D0..D3 vs scipy BSpline (random, knots both sides)"
     if arbitrated:
         note = f"exact arithmetic at the worst points: splinecad {em:.1e}, scipy {es:.1e}"
-        if em <= TOL < es:
-            return result(name, em, quantity.replace("vs scipy BSpline", "vs exact (scipy off)"),
+        if em <= TOL:  # splinecad agrees with the exact values (scipy may or may not)
+            off = " (scipy off)" if es > TOL else ""
+            return result(name, em, quantity.replace("vs scipy BSpline", f"vs exact{off}"),
                           count=count, detail=f"scipy differs by {errs.max():.1e}; {note}")
         return result(name, float(errs.max()), quantity, count=count,
                       detail=f"worst order D{int(np.argmax(errs))}; {note}")

@@ -64,7 +64,14 @@ def _compare_with_occt(ctx: Context, name: str, what: str, mine: BSplineCurve, h
     judged on its own geometry change only.
     """
     d = ctx.curve.dim
-    ref = occt.back(handle, d)
+    try:
+        ref = occt.back(handle, d)
+    except SplineError as exc:  # e.g. NaN poles: OCCT's operation broke its own curve
+        res = result(name, moved, "max relative geometry change of splinecad's result",
+                     count=1, detail=detail + f"; OCCT's result is unusable: {exc}")
+        res.occt_discrepancy = (f"OCCT's {what} returned an invalid curve ({exc});"
+                                f" input {_describe(ctx.curve)}")
+        return res
     rep = representation_difference(ctx, mine, ref)
     quantity = f"max relative difference of poles/knots/weights vs OCCT {what}"
     if rep <= TOL:
