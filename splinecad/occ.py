@@ -763,8 +763,13 @@ def occ_increase_degree(curve: Any, degree: int) -> BSplineCurve:
         )
     work = geom.Copy() if not isinstance(curve, BSplineCurve) else geom
     _construction(lambda: work.IncreaseDegree(q), "degree elevation")
-    return _checked_same(twin, _from_geom(work, twin.dim if isinstance(curve, BSplineCurve)
-                                          else None), "IncreaseDegree")
+    try:
+        after = _from_geom(work, twin.dim if isinstance(curve, BSplineCurve) else None)
+    except SplineError as exc:  # seen: NaN poles on closed rational curves (OCCT 7.9.3)
+        raise OCCTError(
+            f"OpenCASCADE's IncreaseDegree changed the curve into an invalid one ({exc})"
+        ) from None
+    return _checked_same(twin, after, "IncreaseDegree")
 
 
 def _checked_same(before: BSplineCurve, after: BSplineCurve, what: str) -> BSplineCurve:
