@@ -333,6 +333,10 @@ def _compare(left: _Limits, right: _Limits, size: float, tol: float,
                         geometric = 2
         if tl is not None and moving and parametric >= 1:
             geometric = max(geometric, int(min(parametric, 2)))
+        if parametric == math.inf:
+            # the same polynomial on both sides: the identity is the reparametrisation
+            # (the seed's definition of G^k), also where the tangent vanishes
+            geometric = 2
     return Continuity(parametric, geometric, tuple(float(j) for j in jumps), tangent_jump,
                       curvature_jump, tol)
 
