@@ -208,9 +208,14 @@ class BezierCurve:
 
     @property
     def size(self) -> float:
-        """Diagonal of the control polygon's bounding box (scale for tolerances)."""
-        c = self._ctrl
-        return float(np.linalg.norm(c.max(axis=0) - c.min(axis=0)))
+        """Diagonal of the control polygon's bounding box (scale for tolerances).
+
+        Computed without overflow or underflow at any magnitude; a diagonal beyond
+        the float range saturates at the largest float.
+        """
+        from ._scale import box_diagonal
+
+        return box_diagonal(self._ctrl)
 
     def __repr__(self) -> str:
         rat = "rational " if self.is_rational else ""

@@ -349,9 +349,14 @@ class BSplineCurve(CurveOperations):
 
     @property
     def size(self) -> float:
-        """Diagonal of the control polygon's bounding box: the scale for tolerances."""
-        c = self._ctrl
-        return float(np.linalg.norm(c.max(axis=0) - c.min(axis=0)))
+        """Diagonal of the control polygon's bounding box: the scale for tolerances.
+
+        Computed without overflow or underflow at any magnitude; a diagonal beyond
+        the float range saturates at the largest float.
+        """
+        from ._scale import box_diagonal
+
+        return box_diagonal(self._ctrl)
 
     def __repr__(self) -> str:
         kind = "closed " if self._periodic else ""

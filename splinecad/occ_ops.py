@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._inputs import as_count, as_float_array, fmt
+from ._scale import magnitude, norm
 from .bspline import BSplineCurve
 from .errors import (
     DimensionError,
@@ -53,6 +54,8 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+
+_EPS = float(np.finfo(np.float64).eps)
 
 
 def _as_geom(curve: Any) -> tuple[Any, BSplineCurve]:
@@ -289,12 +292,20 @@ def _checked_same(before: BSplineCurve, after: BSplineCurve, what: str) -> BSpli
         (before.knots >= a) & (before.knots <= b)]]))
     pa = before(t)
     pb = after(t)[..., : before.dim]
-    dev = float(np.abs(pa - pb).max())
-    if not dev <= 1e-9 * max(before.size, 1e-300):
+    with np.errstate(over="ignore", invalid="ignore"):
+        diff = np.abs(pa - pb)
+        if np.isfinite(pa).all() and np.isfinite(pb).all() and not np.isfinite(diff).all():
+            diff = 2.0 * np.abs(pa * 0.5 - pb * 0.5)  # opposite huge values: no overflow
+    dev = float(diff.max())
+    # 1e-9 of the curve's size (overflow-free, see BSplineCurve.size), plus the rounding
+    # of coordinates far from the origin (a curve of size 0 still rounds)
+    size = before.size
+    tol = 1e-9 * size + 64 * _EPS * magnitude(before.control_points)
+    if not dev <= tol:
         raise OCCTError(
             f"OpenCASCADE's {what} changed the curve by {fmt(dev)} (curve size"
-            f" {fmt(before.size)}); OCCT 7.9.3 does this e.g. on periodic curves whose seam"
-            " and an interior knot are both repeated"
+            f" {fmt(size)}, tolerance {fmt(tol)}); OCCT 7.9.3 does this e.g. on periodic"
+            " curves whose seam and an interior knot are both repeated"
         )
     return after
 
@@ -351,14 +362,14 @@ def occ_interpolate(points: ArrayLike, parameters: ArrayLike | None = None,
     if not tol > 0:
         raise InterpolationError(f"tolerance must be > 0, got {fmt(tol)}")
     pts3 = np.hstack([pts, np.zeros((n, 1))]) if dim == 2 else pts
-    chords = np.linalg.norm(np.diff(pts3, axis=0), axis=1)
+    chords = norm(np.diff(pts3, axis=0), axis=1)
     if (chords <= tol).any():
         i = int(np.argmax(chords <= tol))
         raise InterpolationError(
             f"points[{i}] and points[{i + 1}] are {fmt(chords[i])} apart, not more than"
             f" tolerance = {fmt(tol)}"
         )
-    if periodic and np.linalg.norm(pts3[-1] - pts3[0]) <= tol:
+    if periodic and norm(pts3[-1] - pts3[0]) <= tol:
         raise InterpolationError(
             "periodic interpolation closes the loop itself: do not repeat the first point"
             " at the end"
@@ -396,7 +407,7 @@ def occ_interpolate(points: ArrayLike, parameters: ArrayLike | None = None,
             raise TangentError(
                 f"tangents must have shape (2, {dim}) or ({n}, {dim}), got {tan.shape}"
             )
-        norms = np.linalg.norm(tan, axis=1)
+        norms = norm(tan, axis=1)
         if (norms <= tol).any():
             i = int(np.argmax(norms <= tol))
             raise TangentError(f"tangents[{i}] has length {fmt(norms[i])}; it must be > {tol}")

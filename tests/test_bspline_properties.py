@@ -14,13 +14,16 @@ Tolerances: 1e-12 times ``max(curve.size, max |P|)``; for the k-th derivative
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+import pytest
 from _support import hodograph_scales, knots_and_random, scale
 from hypothesis import assume, given
 from hypothesis import strategies as st
 from scipy.optimize import nnls
 
-from splinecad import BSplineCurve, basis, knots
+from splinecad import BezierCurve, BSplineCurve, basis, knots
 from splinecad import strategies as sst
 
 TOL = 1e-12
@@ -258,3 +261,20 @@ def test_order_collinear_control_points_give_a_straight_piece(curve, data):
 
 def sample(curve: BSplineCurve, count: int = 25, seed: int = 0) -> np.ndarray:
     return knots_and_random(curve, count, seed)
+
+
+# -- size at any magnitude (issue 10) ---------------------------------------------------
+@pytest.mark.parametrize("s", [1e-300, 1e-190, 1.0, 1e200, 1e300])
+def test_size_is_the_true_box_diagonal_at_any_magnitude(s):
+    # np.linalg.norm squares the extents: inf near 1e200, 0 near 1e-190
+    c = BSplineCurve([[0.0, 0.0], [1.0 * s, 1.0 * s], [2.0 * s, 0.0]], [0, 0, 0, 1, 1, 1], 2)
+    exact = math.hypot(2.0, 1.0) * s
+    assert abs(c.size - exact) <= 4e-16 * exact
+    assert abs(BezierCurve(c.control_points).size - exact) <= 4e-16 * exact
+
+
+def test_size_saturates_beyond_the_float_range():
+    big = float(np.finfo(float).max)
+    c = BSplineCurve([[-big, -big], [big, big]], [0, 0, 1, 1], 1)
+    assert c.size == big  # the diagonal is 2.8 * big: reported as the largest float
+    assert BSplineCurve([[0.0], [5e-324]], [0, 0, 1, 1], 1).size == 5e-324

@@ -236,3 +236,16 @@ def test_jump_a_millionth_of_the_derivative_is_seen():
     bumped = BSplineCurve(ctrl, knots, p)
     assert continuity_at(bumped, 1.0).parametric == p - 1
     assert continuity_at(bumped, 2.0).parametric == p - 1
+
+
+@pytest.mark.parametrize("s", [1e-300, 1e-190, 1.0, 1e200, 1e300])
+def test_gap_is_a_gap_at_any_magnitude(s):
+    # size overflowed to inf near 1e200 (and was 0 near 1e-190): a gap of 5e199 was "C0 G0"
+    c = BSplineCurve([[0.0, 0.0], [1 * s, 0.0], [1 * s, 0.5 * s], [2 * s, 0.0]],
+                     [0, 0, 1, 1, 2, 2], 1)
+    got = continuity_at(c, 1.0)
+    assert (got.parametric, got.geometric) == (-1, -1)
+    if s >= 1e-190:  # (at 1e-300 a gap of 1e-12 of the size is a subnormal number)
+        small = BSplineCurve([[0.0, 0.0], [1 * s, 0.0], [1 * s, 1e-10 * s], [2 * s, 0.0]],
+                             [0, 0, 1, 1, 2, 2], 1)
+        assert continuity_at(small, 1.0).parametric == -1   # a gap of 1e-10 of the size

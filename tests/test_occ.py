@@ -477,3 +477,24 @@ def test_interpolate_bad_input() -> None:
         occ.occ_interpolate([[0, 0], [1, 1], [2, 0]], tangents=[[1, 0, 0]])
     with pytest.raises(NonFiniteError):
         occ.occ_interpolate([[0, 0], [1, np.nan], [2, 0]])
+
+
+@pytest.mark.parametrize("s", [1e-200, 1.0, 1e200])
+def test_increase_degree_guard_works_at_any_magnitude(s) -> None:
+    # the known OCCT 7.9.3 defect (repeated seam and repeated interior knot) is refused at
+    # every scale; at 1e200 the size overflowed and the 44%-off result passed unchecked
+    ctrl = np.random.default_rng(3).uniform(-1, 1, (7, 3)) * s
+    c = BSplineCurve.closed(ctrl, 3, knots=[0, 0, 1, 2, 2, 3, 4, 5, 5])
+    with pytest.raises(OCCTError, match="changed the curve"):
+        occ.occ_increase_degree(c, 4)
+    good = BSplineCurve.closed(ctrl, 3)
+    r = occ.occ_increase_degree(good, 4)
+    t = np.linspace(*good.domain, 50)
+    assert np.abs(r(t) - good(t)).max() <= 1e-12 * good.size
+
+
+def test_increase_degree_of_a_point_curve() -> None:
+    # all control points equal: size 0, yet OCCT's result rounds (by 5e-17): not a change
+    c = BSplineCurve.closed([[0.3, 0.3, 0.3]] * 6, 5)
+    r = occ.occ_increase_degree(c, 6)
+    assert np.abs(r(np.linspace(0, 6, 13)) - 0.3).max() <= 1e-15
