@@ -18,7 +18,6 @@ Examples
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
@@ -26,7 +25,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _ops
 from . import knots as _knots
-from ._inputs import as_count, as_float_array, fmt
+from ._inputs import as_count, as_float_array, as_real, fmt
+from ._scale import exponent
 from .errors import (
     DegreeError,
     DimensionError,
@@ -35,12 +35,17 @@ from .errors import (
     NonFiniteError,
     RationalError,
     SplineError,
+    WeightsError,
 )
 
 if TYPE_CHECKING:
     from .bspline import BSplineCurve
 
 FloatArray = NDArray[np.float64]
+
+#: The most work :meth:`CurveOperations.elevate_degree` takes on (in units of its inner
+#: loop, about 2.5e8 a second here): about ten seconds.  Beyond it a SplineError says so.
+ELEVATE_WORK_LIMIT = 2.5e9
 
 
 class CurveOperations:
@@ -84,13 +89,20 @@ class CurveOperations:
         def _eval_data(self) -> dict[str, Any]: ...
 
     # -- operations -----------------------------------------------------------------------
+    def _op_hom(self) -> FloatArray:
+        """The homogeneous control points for an operation, finite whatever the weights.
+
+        ``P w`` overflows for coordinates and weights near 1e200; the weights of a
+        rational curve can be scaled by any common factor, so then they are scaled
+        by an exact power of two that brings the largest to about 1.
+        """
+        if self._weights is None or np.isfinite(self._hom).all():
+            return self._hom
+        w = np.ldexp(self._weights, -exponent(self._weights))
+        return np.hstack([self._ctrl * w[:, None], w[:, None]])
+
     def _check_inside(self, u: float, name: str = "u") -> float:
-        try:
-            x = float(u)
-        except (TypeError, ValueError):
-            raise SplineError(f"{name} must be a number, got {u!r}") from None
-        if not math.isfinite(x):
-            raise NonFiniteError(f"{name} must be finite, got {x!r}")
+        x = as_real(u, name)
         a, b = self.domain
         if self._periodic:
             x = float(self._wrap(np.array([x]), "right")[0])
@@ -111,8 +123,10 @@ class CurveOperations:
         >>> c.insert_knot(0.5).knots
         array([0. , 0. , 0. , 0.5, 1. , 1. , 1. ])
         """
+        return self._insert(self._check_inside(u), times, "u")
+
+    def _insert(self, x: float, times: int, name: str) -> BSplineCurve:
         times = as_count(times, "times", minimum=0)
-        x = self._check_inside(u)
         p = self._degree
         current = int(np.count_nonzero(self._knots == x))
         if self._periodic:
@@ -125,23 +139,23 @@ class CurveOperations:
             limit = p + 1
         if current + times > limit:
             raise KnotVectorError(
-                f"inserting u = {fmt(x)} {times} time(s) would give multiplicity"
+                f"inserting {name} = {fmt(x)} {times} time(s) would give multiplicity"
                 f" {current + times}, more than {'degree' if self._periodic else 'degree + 1'}"
                 f" = {limit}"
             )
         if times == 0:
             return self._self()
         if current == 0:
-            _knots.check_gaps(np.sort(np.append(self._knots, x)), "knots after inserting u")
+            _knots.check_gaps(np.sort(np.append(self._knots, x)), f"knots after inserting {name}")
         if self._periodic:
-            return self._periodic_insert(x, times)
-        hom, k = _ops.insert_knot(self._hom, self._knots, p, x, times)
-        return self._from_hom(hom, k, p)
+            return _checked(self._periodic_insert(x, times), "insert_knot")
+        hom, k = _ops.insert_knot(self._op_hom(), self._knots, p, x, times)
+        return _checked(self._from_hom(hom, k, p), "insert_knot")
 
     def _periodic_insert(self, x: float, times: int) -> BSplineCurve:
         p = self._degree
         n = self._n_cyclic
-        hom = self._hom[:n]
+        hom = self._op_hom()[:n]
         tau = np.array(self._period_knots)
         for _ in range(times):
             ext = _knots.periodic_extension(tau, p, n)
@@ -163,10 +177,14 @@ class CurveOperations:
         5
         """
         extra = as_float_array(new_knots, "new_knots").ravel()
+        for i, v in enumerate(extra):
+            self._check_inside(float(v), f"new_knots[{i}]")
+        if self._periodic:
+            extra = self._wrap(extra, "right")
         values, counts = np.unique(extra, return_counts=True)
         curve = self._self()
         for v, c in zip(values, counts):
-            curve = curve.insert_knot(float(v), int(c))
+            curve = curve._insert(float(v), int(c), "new_knots")
         return curve
 
     def elevate_degree(self, times: int = 1) -> BSplineCurve:
@@ -191,10 +209,32 @@ class CurveOperations:
         True
         """
         times = as_count(times, "times", minimum=0)
+        self._check_elevation_work(times)
         curve = self._self() if (self._periodic or self.is_clamped) else self.clamped()
         for _ in range(times):
             curve = curve._elevate_once()
-        return curve
+        return _checked(curve, "elevate_degree") if times else curve
+
+    def _check_elevation_work(self, times: int) -> None:
+        """Refuse an elevation that would take far too long (see ELEVATE_WORK_LIMIT)."""
+        p, dim = self._degree, self._hom.shape[1]
+        knots = self._period_knots if self._periodic else self._knots
+        assert knots is not None
+        grow = int(np.unique(knots).size) - 1  # control points added per elevation
+        n = self._n_cyclic if self._periodic else int(self._ctrl.shape[0])
+        work = 0.0
+        for k in range(times):
+            q = p + 1 + k
+            n += grow
+            work += n * q * q * (q - 1) * dim / 2
+            if work > ELEVATE_WORK_LIMIT:
+                raise SplineError(
+                    f"elevate_degree(times={times}) of a degree-{p} curve with {n - (k + 1) * grow}"
+                    f" control points would give degree {p + times} and about"
+                    f" {n + (times - k - 1) * grow} control points, more work (> {work:.1e}"
+                    f" steps) than the limit ELEVATE_WORK_LIMIT = {ELEVATE_WORK_LIMIT:.1e}"
+                    " (about ten seconds); elevate fewer times"
+                )
 
     def _elevate_once(self) -> BSplineCurve:
         from . import _kernels
@@ -208,17 +248,21 @@ class CurveOperations:
             tau2 = np.repeat(d, m + 1)
             n2 = tau2.size - int(m[0] + 1)
             ext2 = _knots.periodic_extension(tau2, p + 1, n2)
-            hom = _kernels.elevate_once(self._hom, self._knots, p, data["bp"], data["bpidx"],
-                                        ext2, n2, self.period or 0.0)
+            hom = _kernels.elevate_once(self._op_hom(), self._knots, p, data["bp"],
+                                        data["bpidx"], ext2, n2, self.period or 0.0)
             return self._closed_from_hom(hom, tau2, p + 1)
         d, m = _knots.multiplicities(self._knots)
         k2 = np.repeat(d, m + 1)
         n2 = k2.size - p - 2
-        hom = _kernels.elevate_once(self._hom, self._knots, p, data["bp"], data["bpidx"], k2, n2)
+        hom = _kernels.elevate_once(self._op_hom(), self._knots, p, data["bp"], data["bpidx"],
+                                    k2, n2)
         return self._from_hom(hom, k2, p + 1)
 
     def split(self, u: float) -> tuple[BSplineCurve, BSplineCurve]:
         """Split at an interior parameter into two clamped curves on [a, u] and [u, b].
+
+        Each piece must be at least the smallest normal float wide (as every
+        knot span), otherwise :class:`~splinecad.errors.DomainError`.
 
         Examples
         --------
@@ -228,26 +272,35 @@ class CurveOperations:
         >>> left.domain, right.domain
         ((0.0, 0.5), (0.5, 1.0))
         """
-        base = self.clamped()
-        x = float(u)
-        if not math.isfinite(x):
-            raise NonFiniteError(f"u must be finite, got {x!r}")
-        a, b = base.domain
+        x = as_real(u, "u")
+        a, b = self.domain
         if not a < x < b:
             raise DomainError(f"split needs a < u < b; u = {fmt(x)}, domain [{fmt(a)}, {fmt(b)}]")
+        if x - a < _knots.MIN_GAP or b - x < _knots.MIN_GAP:
+            raise DomainError(
+                f"split at u = {fmt(x)} would give a piece narrower than the smallest normal"
+                f" float {_knots.MIN_GAP!r} (domain [{fmt(a)}, {fmt(b)}]), which no curve can"
+                " have; split further inside"
+            )
+        base = self.clamped()
         p = base._degree
         s = int(np.count_nonzero(base._knots == x))
-        hom, k = _ops.insert_knot(base._hom, base._knots, p, x, p + 1 - s) if s < p + 1 else (
-            base._hom, base._knots)
+        if s == 0:
+            _knots.check_gaps(np.sort(np.append(base._knots, x)), "knots after inserting u")
+        hom, k = _ops.insert_knot(base._op_hom(), base._knots, p, x, p + 1 - s) if s < p + 1 else (
+            base._op_hom(), base._knots)
         first = int(np.searchsorted(k, x, side="left"))
         left_hom, left_k = hom[:first], k[: first + p + 1]
         right_hom, right_k = hom[first:], k[first:]
-        return base._from_hom(left_hom, left_k, p), base._from_hom(right_hom, right_k, p)
+        return (_checked(base._from_hom(left_hom, left_k, p), "split"),
+                _checked(base._from_hom(right_hom, right_k, p), "split"))
 
     def bezier_segments(self) -> list[BSplineCurve]:
         """One clamped single-span curve (a Bezier piece) per non-empty knot span.
 
         Each piece keeps its parameter interval, so ``piece(u) == curve(u)``.
+        The pieces are computed all at once (blossoms of each span, vectorized
+        over the spans), in time linear in the number of spans.
 
         Examples
         --------
@@ -258,15 +311,33 @@ class CurveOperations:
         """
         base = self.clamped()
         p = base._degree
-        pieces, breaks = _ops.bezier_control_points(base._hom, base._knots, p)
+        pieces, breaks = _ops.bezier_pieces(base._op_hom(), base._knots, p)
+        rational = base._weights is not None
+        if rational:
+            w = np.ascontiguousarray(pieces[:, :, -1])
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                pts = pieces[:, :, :-1] / w[:, :, None]
+            _check_weights(w, "bezier_segments")
+        else:
+            pts, w = pieces, None
+        _check_points(pts, "bezier_segments")
+        # fresh arrays, one row per piece: each piece holds read-only views of them
+        pts = np.ascontiguousarray(pts)
+        ks = np.repeat(np.stack([breaks[:-1], breaks[1:]], axis=1), p + 1, axis=1)
+        cls = type(base)
         out = []
-        for hom, a, b in zip(pieces, breaks[:-1], breaks[1:]):
-            k = np.concatenate([np.full(p + 1, a), np.full(p + 1, b)])
-            out.append(base._from_hom(hom, k, p))
+        for i in range(pieces.shape[0]):
+            obj = cls.__new__(cls)
+            obj._init(pts[i], ks[i], p, None if w is None else w[i])
+            out.append(obj)
         return out
 
     def reversed(self) -> BSplineCurve:
         """The same curve traversed backwards on the same domain: ``r(u) = c(a + b - u)``.
+
+        The knots are reflected, ``a + b - t``; where that rounds distinct knots
+        onto each other, they are kept one float apart, so every multiplicity
+        is kept.
 
         Examples
         --------
@@ -285,13 +356,17 @@ class CurveOperations:
             tau_r = _reflect(tau, a, b)
             idx = (p + m - 2 - np.arange(n)) % n
             w = None if self._weights is None else self._weights[:n][idx]
-            return self._closed_fast(self._ctrl[:n][idx], tau_r, p, w)
+            return _checked(self._closed_fast(self._ctrl[:n][idx], tau_r, p, w), "reversed")
         k = _reflect(self._knots, a, b)
         w = None if self._weights is None else self._weights[::-1]
-        return self._fast(self._ctrl[::-1], k, p, w)
+        return _checked(self._fast(self._ctrl[::-1], k, p, w), "reversed")
 
     def derivative_curve(self) -> BSplineCurve:
         """The hodograph C'(u) as a B-spline of degree p - 1 (non-rational curves only).
+
+        At a knot of multiplicity ``degree + 1`` (where the curve jumps) the
+        hodograph keeps multiplicity ``degree`` (its own maximum) and drops the
+        basis function that vanishes there.
 
         Examples
         --------
@@ -317,21 +392,39 @@ class CurveOperations:
             n = self._n_cyclic
             tau = self._period_knots
             assert tau is not None
-            if int(np.count_nonzero(tau == tau[0])) > p - 1:
+            d, mult = _knots.multiplicities(tau)
+            if int(mult[0]) > p - 1:
                 raise KnotVectorError(
                     "the hodograph of this closed curve is discontinuous at the seam"
-                    f" (seam multiplicity {int(np.count_nonzero(tau == tau[0]))} = degree);"
+                    f" (seam multiplicity {int(mult[0])} = degree);"
                     " use clamped().derivative_curve()"
                 )
-            return self._closed_fast(q[:n], tau, p - 1, None)
+            if (mult > p - 1).any():
+                j = int(np.argmax(mult > p - 1))
+                raise KnotVectorError(
+                    "the hodograph of this closed curve is discontinuous at the knot"
+                    f" {fmt(d[j])} (multiplicity {int(mult[j])} = degree), which a closed"
+                    " curve of degree - 1 cannot represent; use clamped().derivative_curve()"
+                )
+            return _checked(self._closed_fast(q[:n], tau, p - 1, None), "derivative_curve")
         k = self._knots[1:-1]
-        return self._fast(q, k, p - 1)
+        # a knot of multiplicity p + 1 would have p + 1 copies in k, one above the hodograph's
+        # maximum; its basis function N_{i,p-1} on p + 1 equal knots is zero: drop it
+        dt = self._knots[p + 1: p + q.shape[0] + 1] - self._knots[1: q.shape[0] + 1]
+        dead = np.flatnonzero(dt == 0)
+        if dead.size:
+            q = np.delete(q, dead, axis=0)
+            k = np.delete(k, dead)
+        return _checked(self._fast(q, k, p - 1), "derivative_curve")
 
     def transformed(self, matrix: ArrayLike) -> BSplineCurve:
         """Apply an affine map to the control points (curves are affinely invariant).
 
         ``matrix`` is (dim, dim) linear, (dim, dim + 1) ``[A | b]``, or the
         (dim + 1, dim + 1) homogeneous form whose last row is ``[0, ..., 0, 1]``.
+        An image beyond the float range raises
+        :class:`~splinecad.errors.NonFiniteError` (intermediate sums that
+        overflow are avoided by an exact power-of-two scaling).
 
         Examples
         --------
@@ -359,14 +452,14 @@ class CurveOperations:
                 f"matrix must have shape ({d}, {d}), ({d}, {d + 1}) or ({d + 1}, {d + 1})"
                 f" for a curve of dim {d}; got {mat.shape}"
             )
+        src = self._ctrl[: self._n_cyclic] if self._periodic else self._ctrl
+        c = _affine(src, lin, off)
         if self._periodic:
-            n = self._n_cyclic
-            c = self._ctrl[:n] @ lin.T + off
             assert self._period_knots is not None
-            w = None if self._weights is None else self._weights[:n]
-            return self._closed_fast(c, self._period_knots, self._degree, w)
-        return self._fast(self._ctrl @ lin.T + off, self._knots, self._degree,
-                                  self._weights)
+            w = None if self._weights is None else self._weights[: self._n_cyclic]
+            return _checked(self._closed_fast(c, self._period_knots, self._degree, w),
+                            "transformed")
+        return _checked(self._fast(c, self._knots, self._degree, self._weights), "transformed")
 
     def clamped(self) -> BSplineCurve:
         """The same curve on the same domain with clamped ends (returns self if clamped).
@@ -384,28 +477,97 @@ class CurveOperations:
             return self._self()
         p = self._degree
         a, b = self.domain
-        hom, k = self._hom, self._knots
+        hom, k = self._op_hom(), self._knots
         s = int(np.count_nonzero(k == a))
         if s < p:
             hom, k = _ops.insert_knot(hom, k, p, a, p - s)
-        first = int(np.searchsorted(k, a, side="left"))
-        hom, k = hom[first - 1:] if first >= 1 else hom, k[max(first - 1, 0):]
-        k = k.copy()
+            s = p
+        # keep the knots from the (p + 1)-th last copy of a: one more copy (set to a) when
+        # a has multiplicity p, none when it already has p + 1
+        start = int(np.searchsorted(k, a, side="left")) + s - 1 - p
+        hom, k = hom[start:], k[start:].copy()
         k[0] = a
         s = int(np.count_nonzero(k == b))
         if s < p:
             hom, k = _ops.insert_knot(hom, k, p, b, p - s)
-        last = int(np.searchsorted(k, b, side="right"))  # one past the last b
-        n_keep = last - p  # control points up to the one at the last b
+        n_keep = int(np.searchsorted(k, b, side="left"))  # control points before the first b
         hom, k = hom[:n_keep], k[: n_keep + p + 1].copy()
         k[-1] = b
-        return self._from_hom(np.array(hom), k, p)
+        return _checked(self._from_hom(np.array(hom), k, p), "clamped")
+
+
+def _affine(ctrl: FloatArray, lin: FloatArray, off: FloatArray) -> FloatArray:
+    """``ctrl @ lin.T + off``; partial sums that overflow are redone exactly scaled."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = ctrl @ lin.T + off
+        if np.isfinite(out).all():
+            return out
+        e = max(exponent(lin), exponent(off))
+        f = exponent(ctrl)
+        scaled = np.ldexp(ctrl, -f) @ np.ldexp(lin, -e).T + np.ldexp(off, -e - f)
+        return np.ldexp(scaled, e + f)  # inf where the image itself leaves the float range
+
+
+def _check_points(ctrl: FloatArray, what: str) -> None:
+    bad = ~np.isfinite(ctrl)
+    if bad.any():
+        idx = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise NonFiniteError(
+            f"{what} would give a curve with non-finite control points (control_points{list(idx)}"
+            f" = {float(ctrl[idx])!r}): the result leaves the float range; scale the curve"
+            " towards the origin first"
+        )
+
+
+def _check_weights(w: FloatArray, what: str) -> None:
+    bad = ~(np.isfinite(w) & (w > 0))
+    if bad.any():
+        idx = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise WeightsError(
+            f"{what} would give weights outside (0, inf) (weights{list(idx)} ="
+            f" {float(w[idx])!r}): the weights span more than the float range"
+        )
+
+
+def _checked(curve: BSplineCurve, what: str) -> BSplineCurve:
+    """``curve`` if it is a valid curve (what its constructor accepts), else a SplineError."""
+    _check_points(curve._ctrl, what)
+    if curve._weights is not None:
+        _check_weights(curve._weights, what)
+    try:
+        if curve._periodic:
+            assert curve._period_knots is not None
+            _knots.validate_periodic(curve._period_knots, curve._degree, curve._n_cyclic)
+        else:
+            _knots.validate(curve._knots, curve._degree, int(curve._ctrl.shape[0]))
+    except SplineError as exc:
+        raise type(exc)(f"{what} would give an invalid curve: {exc}") from None
+    return curve
 
 
 def _reflect(knots: FloatArray, a: float, b: float) -> FloatArray:
-    """``a + b - knots`` reversed, with the domain ends mapped exactly onto each other."""
-    src = knots[::-1]
-    out = (a + b) - src
-    out[src == a] = b
-    out[src == b] = a
-    return np.maximum.accumulate(out)
+    """``a + b - knots`` reversed, with every multiplicity kept.
+
+    The domain ends map exactly onto each other; distinct knots that the
+    reflection rounds onto each other are moved apart to the neighbouring floats.
+    """
+    distinct, mults = _knots.multiplicities(knots[::-1])
+    out = (a + b) - distinct
+    fixed = (distinct == a) | (distinct == b)
+    out[distinct == a] = b
+    out[distinct == b] = a
+    if out.size > 1 and not (np.diff(out) > 0).all():
+        out = _strictly_increasing(out, fixed)
+    return np.repeat(out, mults)
+
+
+def _strictly_increasing(v: FloatArray, fixed: NDArray[np.bool_]) -> FloatArray:
+    """Move entries that are not ``fixed`` to the nearest floats that make ``v`` increase."""
+    v = v.copy()
+    for i in range(1, v.size):
+        if v[i] <= v[i - 1] and not fixed[i]:
+            v[i] = np.nextafter(v[i - 1], np.inf)
+    for i in range(v.size - 2, -1, -1):
+        if v[i] >= v[i + 1] and not fixed[i]:
+            v[i] = np.nextafter(v[i + 1], -np.inf)
+    return v

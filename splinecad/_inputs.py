@@ -123,3 +123,28 @@ def check_increasing(values: FloatArray, name: str, error: type[Exception], *,
             f"{name} must be {rule}: {name}[{i + 1}] = {fmt(values[i + 1])}"
             f" {op} {name}[{i}] = {fmt(values[i])}"
         )
+
+
+def as_real(value: Any, name: str, *, finite: bool = True) -> float:
+    """A real scalar: a Python or NumPy int/float, or a 0-d real array.
+
+    Strings, None, bools, complex numbers and arrays of more than one value
+    raise :class:`InputTypeError` naming ``name``; NaN and infinity raise
+    :class:`NonFiniteError` when ``finite``.
+    """
+    if isinstance(value, (bool, np.bool_)) or value is None or isinstance(value, (str, bytes)):
+        raise InputTypeError(f"{name} must be a real number, got {value!r}")
+    if isinstance(value, (numbers.Integral, np.integer, float, np.floating)):
+        x = float(value)
+    else:
+        try:
+            arr = np.asarray(value)
+        except (TypeError, ValueError):
+            arr = np.asarray(None, dtype=object)
+        if arr.ndim != 0 or arr.dtype.kind not in "iuf":
+            what = f"an array of shape {arr.shape}" if arr.ndim else type(value).__name__
+            raise InputTypeError(f"{name} must be a real number, got {what}: {value!r}"[:200])
+        x = float(arr)
+    if finite and not np.isfinite(x):
+        raise NonFiniteError(f"{name} must be finite, got {x!r}")
+    return x

@@ -74,32 +74,71 @@ def derivative_control_points(ctrl: FloatArray, knots: FloatArray, p: int) -> Fl
 
     Zero-length denominators (only possible at a knot of multiplicity p + 1,
     where the derivative has a jump) give zero, the value that does not change
-    the derivative curve on any non-empty span.
+    the derivative curve on any non-empty span.  Differences of opposite huge
+    coordinates that overflow are taken of the halves (exact) instead; what
+    remains non-finite is a hodograph beyond the float range.
     """
     dt = knots[p + 1: p + ctrl.shape[0]] - knots[1: ctrl.shape[0]]
-    diff = np.diff(ctrl, axis=0)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        diff = np.diff(ctrl, axis=0)
         q = p * diff / dt[:, None]
+        if not np.isfinite(q[dt > 0]).all():
+            half = ctrl[1:] * 0.5 - ctrl[:-1] * 0.5
+            redo = ~np.isfinite(q)
+            q[redo] = ((half / dt[:, None]) * (2.0 * p))[redo]
     q[dt == 0] = 0.0
     return q
 
 
-def bezier_control_points(ctrl: FloatArray, knots: FloatArray, p: int,
-                          ) -> tuple[list[FloatArray], FloatArray]:
-    """Bezier control points of every non-empty span of a *clamped* curve.
+#: Spans per chunk of the vectorized Bezier extraction (bounds its temporary arrays).
+_CHUNK_ELEMENTS = 1 << 21
 
-    Returns the list of (p + 1, dim) arrays and the breakpoints.
+
+def bezier_pieces(ctrl: FloatArray, knots: FloatArray, p: int) -> tuple[FloatArray, FloatArray]:
+    """Bezier control points of every non-empty span of a *clamped* curve, vectorized.
+
+    Point j of the piece on ``[a, b]`` is the blossom ``f(a^(p-j), b^j)``.  Two
+    de Boor triangles per span give them in O(p^2): the first (argument ``a``)
+    yields ``E_m = f(a^m, t_k+1, ..., t_k+p-m)``; these are the control points of
+    the same piece on the knots ``a^p, t_k+1, ..., t_k+p``, and the second
+    triangle (argument ``b``) on them yields ``f(b^j, a^(p-j))`` on its left
+    edge.  Every step is a convex combination.  Neighbouring pieces share their
+    common end point exactly where the curve is continuous.  Returns the
+    (S, p + 1, dim) pieces and the S + 1 breakpoints.
     """
-    interior, mults = np.unique(knots[p + 1: -p - 1], return_counts=True)
-    c, t = ctrl, knots
-    for u, m in zip(interior, mults):
-        if m < p:
-            c, t = insert_knot(c, t, p, float(u), p - int(m))
-    n = c.shape[0]
-    breaks = np.unique(t[p: n + 1])
-    pieces = []
-    for a in breaks[:-1]:
-        k = int(np.searchsorted(t, a, side="right")) - 1
-        pieces.append(c[k - p: k + 1].copy())
-    return pieces, breaks
-
+    n = ctrl.shape[0]
+    dom = knots[p: n + 1]
+    starts = np.flatnonzero(np.diff(dom) > 0) + p        # span index k, knots[k] < knots[k+1]
+    breaks = np.concatenate([knots[starts], knots[[n]]])
+    n_span, dim = starts.size, ctrl.shape[1]
+    out = np.empty((n_span, p + 1, dim))
+    loc = np.arange(p + 1)
+    chunk = max(1, _CHUNK_ELEMENTS // ((p + 1) * dim))
+    for lo in range(0, n_span, chunk):
+        k = starts[lo: lo + chunk]
+        a, b = knots[k][:, None], knots[k + 1][:, None]
+        t = knots[k[:, None] - p + np.arange(2 * p + 1)]     # t[:, l] = knots[k - p + l]
+        d = ctrl[k[:, None] - p + loc]                        # (S, p + 1, dim), a copy
+        e = np.empty_like(d)
+        e[:, p] = d[:, p]                                     # F_i' = E_(p - i'), E_0 = P_k
+        for r in range(1, p + 1):
+            ll = loc[r:]
+            alpha = ((a - t[:, ll]) / (t[:, ll + p + 1 - r] - t[:, ll]))[..., None]
+            d[:, r:] = (1.0 - alpha) * d[:, r - 1: p] + alpha * d[:, r:]
+            e[:, p - r] = d[:, p]
+        # second triangle: knots s_1..s_p = a, s_(p+1)..s_2p = knots[k+1 .. k+p]
+        s_hi = t[:, p + 1:]                                   # s_(p+1+m) = t[:, p + 1 + m]
+        out_c = out[lo: lo + chunk]
+        out_c[:, 0] = e[:, 0]
+        for r in range(1, p + 1):
+            ii = loc[r:]                                      # i' = r .. p
+            alpha = ((b - a) / (s_hi[:, ii - r] - a))[..., None]
+            e[:, r:] = (1.0 - alpha) * e[:, r - 1: p] + alpha * e[:, r:]
+            out_c[:, r] = e[:, r]
+    if n_span > 1:
+        # interior breakpoints of multiplicity <= p: the curve is continuous there
+        mult = np.searchsorted(knots, breaks[1:-1], side="right") - np.searchsorted(
+            knots, breaks[1:-1], side="left")
+        joined = np.flatnonzero(mult <= p)
+        out[joined + 1, 0] = out[joined, p]
+    return out, breaks

@@ -12,6 +12,8 @@ Tolerances: 1e-12 times ``max(curve.size, max |P|)`` of the original curve.
 
 from __future__ import annotations
 
+import pickle
+
 import numpy as np
 import pytest
 from _support import scale
@@ -20,6 +22,7 @@ from hypothesis import strategies as st
 
 from splinecad import BSplineCurve, knots
 from splinecad import strategies as sst
+from splinecad.errors import DomainError, KnotVectorError, NonFiniteError, SplineError
 
 TOL = 1e-12
 
@@ -281,8 +284,8 @@ def test_derivatives_agree_with_central_differences(curve):
                   generic=True))
 def test_derivative_curve_agrees_with_derivatives(curve):
     if curve.is_periodic:
-        tau = curve.periodic_knots
-        assume(int(np.count_nonzero(tau == tau[0])) < curve.degree)
+        # a knot of multiplicity p: the hodograph jumps (KnotVectorError, tested below)
+        assume(knots.multiplicities(curve.periodic_knots)[1].max() < curve.degree)
     d = curve.derivative_curve()
     assert d.degree == curve.degree - 1 and d.domain == curve.domain
     assert d.is_periodic == curve.is_periodic
@@ -345,3 +348,138 @@ def test_operations_at_degree_25(rational):
         t = np.linspace(lo, hi, 7)[:-1]
         assert np.abs(piece(t) - c(t)).max() <= TOL * scale(c)
     assert_same_geometry(c.elevate_degree(), c, limits=False)
+
+
+# -- operations never return an invalid curve (issue 10) ----------------------------------
+def assert_valid(c: BSplineCurve) -> None:
+    """What the constructor accepts: pickle rebuilds through it."""
+    assert np.isfinite(c.control_points).all()
+    assert pickle.loads(pickle.dumps(c)) == c
+
+
+def test_transformed_image_beyond_the_float_range_raises():
+    c = BSplineCurve([[1e10, 0.0], [2e10, 1.0], [3e10, 0.0]], [0, 0, 0, 1, 1, 1], 2)
+    with pytest.raises(NonFiniteError, match="transformed.*control_points"):
+        c.transformed([[1e300, 0.0], [0.0, 1.0]])
+
+
+def test_transformed_partial_sums_that_overflow_are_scaled():
+    big = 1e308
+    c = BSplineCurve([[big, big, big], [0.0, 0.0, 0.0]], [0, 0, 1, 1], 1)
+    r = c.transformed([[1.0, 1.0, -1.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    assert_valid(r)
+    assert r.control_points[0].tolist() == [big, big, big]   # exact: powers of two
+
+
+def test_rational_operations_with_overflowing_homogeneous_points():
+    # P w overflows (1e200 * 1e200); scaling all weights by one factor keeps the curve
+    rng = np.random.default_rng(4)
+    ctrl, w = rng.uniform(-1, 1, (6, 2)), rng.uniform(0.5, 2, 6)
+    kn = knots.clamped_uniform(6, 3)
+    big = BSplineCurve(ctrl * 1e200, kn, 3, weights=w * 1e200)
+    ref = BSplineCurve(ctrl, kn, 3, weights=w)
+    for op in (lambda c: c.insert_knot(0.3), lambda c: c.refine([0.2, 0.7]),
+               lambda c: c.elevate_degree(), lambda c: c.split(0.4)[1],
+               lambda c: c.bezier_segments()[1]):
+        got, want = op(big), op(ref)
+        assert_valid(got)
+        assert np.abs(got.control_points / 1e200 - want.control_points).max() <= 1e-14
+        ratio = got.weights / want.weights
+        assert np.abs(ratio / ratio[0] - 1).max() <= 1e-14
+
+
+def test_derivative_curve_drops_the_dead_basis_function():
+    # a knot of multiplicity p + 1 at the domain start of an unclamped vector, and inside
+    for kn in ([0, 1, 1, 1, 1, 2, 3, 4, 5], [0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2]):
+        n = len(kn) - 4
+        c = BSplineCurve(np.random.default_rng(1).normal(size=(n, 2)), kn, 3)
+        d = c.derivative_curve()
+        assert_valid(d)
+        assert d.domain == c.domain
+        u = np.linspace(*c.domain, 41)
+        assert np.abs(d(u) - c.derivatives(u, 1)[:, 1]).max() <= 1e-12 * scale(c) * 10
+        left = d.derivatives(u, 0, side="left")[:, 0]
+        assert np.abs(left - c.derivatives(u, 1, side="left")[:, 1]).max() <= 1e-12 * scale(c) * 10
+
+
+def test_derivative_curve_of_opposite_huge_coordinates():
+    big = 1e308
+    c = BSplineCurve([[-big], [big], [big]], [0, 0, 0, 4, 4, 4], 2)   # P1 - P0 overflows
+    d = c.derivative_curve()
+    assert_valid(d)
+    assert d.control_points[:, 0].tolist() == [big, 0.0]   # 2 (2e308) / 4, exactly
+    with pytest.raises(NonFiniteError, match="derivative_curve"):
+        BSplineCurve([[-big], [big], [big]], [0, 0, 0, 0.5, 0.5, 0.5], 2).derivative_curve()
+
+
+def test_closed_derivative_curve_at_a_c0_knot_raises():
+    c = BSplineCurve.closed(np.random.default_rng(2).normal(size=(6, 2)), 3,
+                            knots=[0, 1, 2, 2, 2, 3, 4])
+    with pytest.raises(KnotVectorError, match="discontinuous at the knot 2"):
+        c.derivative_curve()
+
+
+def test_clamped_when_an_end_knot_already_has_multiplicity_degree_plus_one():
+    c = BSplineCurve([[0.0], [1.0], [3.0], [2.0], [4.0], [1.0]], [0, 1, 1, 1, 1, 2, 3, 3, 3, 4], 3)
+    cl = c.clamped()
+    assert cl.knots.tolist() == [1, 1, 1, 1, 2, 3, 3, 3, 3]
+    assert_valid(cl)
+    assert_same_geometry(cl, c)
+    c2 = BSplineCurve([[float(i)] for i in range(9)], [0, 0, 1, 1, 1, 1, 1, 2, 2, 2, 2, 2, 3, 3], 4)
+    (piece,) = c2.bezier_segments()
+    assert_valid(piece)
+    assert_same_geometry(piece, c2)
+
+
+def test_reversed_keeps_ulp_close_knots_apart():
+    kn = [0.0, 0.0, 0.3, 0.3, float(np.nextafter(0.3, 1)), 1.6, 1.6]
+    c = BSplineCurve([[0.0], [1.0], [2.0], [3.0], [4.0]], kn, 1)
+    r = c.reversed()
+    assert_valid(r)
+    assert knots.multiplicities(r.knots)[1].tolist() == knots.multiplicities(c.knots)[1][::-1].tolist()
+    u = np.linspace(0, 1.6, 33)
+    assert np.abs(r(u) - c(1.6 - u)).max() <= 1e-15 * 4
+
+
+@pytest.mark.parametrize("u", [5e-324, 1e-310, 1 - 1e-17])
+def test_split_refuses_a_piece_narrower_than_min_gap(u):
+    c = BSplineCurve([[0.0], [1.0], [2.0]], [0, 0, 0, 1, 1, 1], 2)
+    if u == 1 - 1e-17:   # rounds to 1: the domain end
+        with pytest.raises(DomainError, match="a < u < b"):
+            c.split(u)
+        return
+    with pytest.raises(DomainError, match="narrower than the smallest normal"):
+        c.split(u)
+    left, right = c.split(1e-300)
+    assert_valid(left) and assert_valid(right)
+
+
+def test_elevate_degree_refuses_work_that_would_not_finish():
+    c = BSplineCurve(np.random.default_rng(0).normal(size=(10, 3)), knots.clamped_uniform(10, 3), 3)
+    with pytest.raises(SplineError, match=r"times=1000000.*ELEVATE_WORK_LIMIT"):
+        c.elevate_degree(10**6)
+    assert c.elevate_degree(5).degree == 8
+
+
+@pytest.mark.parametrize("rational", [False, True])
+def test_bezier_segments_share_end_points_and_match_knot_insertion(rational):
+    # the vectorized extraction agrees with Boehm insertion up to the multiplicity p
+    rng = np.random.default_rng(7)
+    p = 4
+    mults = [1, 2, 3, 4, 5, 1, 2, 1]           # every multiplicity up to p + 1 (a jump)
+    inner = np.repeat(np.arange(1.0, 9.0), mults)
+    n = inner.size + p + 1
+    kn = np.concatenate([[0.0] * (p + 1), inner, [9.0] * (p + 1)])
+    c = BSplineCurve(rng.normal(size=(n, 3)), kn, p, weights=rng.uniform(0.5, 2, n) if rational else None)
+    pieces = c.bezier_segments()
+    ref = c
+    for v, m in zip(*knots.multiplicities(inner)):
+        if m < p:
+            ref = ref.insert_knot(v, p - int(m))
+    for i, piece in enumerate(pieces):
+        assert_valid(piece)
+        first = int(np.searchsorted(ref.knots, piece.domain[0], side="right")) - p - 1
+        want = ref.control_points[first: first + p + 1]
+        assert np.abs(piece.control_points - want).max() <= 1e-13 * scale(c)
+        if i and mults[i - 1] <= p:   # continuous there: the very same point
+            assert (piece.control_points[0] == pieces[i - 1].control_points[-1]).all()

@@ -20,6 +20,7 @@ from scipy.interpolate import BSpline
 
 from splinecad import BSplineCurve, knots
 from splinecad import strategies as sst
+from splinecad.errors import KnotVectorError
 
 TOL = 1e-12
 EPS = np.finfo(float).eps
@@ -133,7 +134,8 @@ def test_operations_keep_or_drop_periodicity_as_documented(curve, data):
     tau = curve.periodic_knots
     count = int(np.count_nonzero(tau == u)) if u not in (a, b) else int(
         np.count_nonzero(tau == tau[0]))
-    if count < p:
+    gaps = np.abs(curve.knots - u)
+    if count < p and not ((gaps > 0) & (gaps < knots.MIN_GAP)).any():  # else KnotVectorError
         ins = curve.insert_knot(u)
         assert ins.is_periodic and ins.period == curve.period
         assert np.abs(ins(probe) - curve(probe)).max() <= tol
@@ -142,8 +144,12 @@ def test_operations_keep_or_drop_periodicity_as_documented(curve, data):
         assert keep.is_periodic and keep.period == curve.period
     el = curve.elevate_degree()
     assert np.abs(el(probe) - curve(probe)).max() <= tol
-    if not curve.is_rational and p >= 2 and int(np.count_nonzero(tau == tau[0])) < p:
-        assert curve.derivative_curve().is_periodic
+    if not curve.is_rational and p >= 2:
+        if knots.multiplicities(tau)[1].max() < p:
+            assert curve.derivative_curve().is_periodic
+        else:  # a knot of multiplicity p: the hodograph jumps, no closed curve of degree p - 1
+            with pytest.raises(KnotVectorError, match="discontinuous"):
+                curve.derivative_curve()
     opened = curve.clamped()
     assert not opened.is_periodic and opened.is_clamped and opened.domain == curve.domain
     assert np.abs(opened(probe) - curve(probe)).max() <= tol
