@@ -436,7 +436,8 @@ def test_reversed_keeps_ulp_close_knots_apart():
     c = BSplineCurve([[0.0], [1.0], [2.0], [3.0], [4.0]], kn, 1)
     r = c.reversed()
     assert_valid(r)
-    assert knots.multiplicities(r.knots)[1].tolist() == knots.multiplicities(c.knots)[1][::-1].tolist()
+    mults = knots.multiplicities(c.knots)[1]
+    assert knots.multiplicities(r.knots)[1].tolist() == mults[::-1].tolist()
     u = np.linspace(0, 1.6, 33)
     assert np.abs(r(u) - c(1.6 - u)).max() <= 1e-15 * 4
 
@@ -470,7 +471,8 @@ def test_bezier_segments_share_end_points_and_match_knot_insertion(rational):
     inner = np.repeat(np.arange(1.0, 9.0), mults)
     n = inner.size + p + 1
     kn = np.concatenate([[0.0] * (p + 1), inner, [9.0] * (p + 1)])
-    c = BSplineCurve(rng.normal(size=(n, 3)), kn, p, weights=rng.uniform(0.5, 2, n) if rational else None)
+    w = rng.uniform(0.5, 2, n) if rational else None
+    c = BSplineCurve(rng.normal(size=(n, 3)), kn, p, weights=w)
     pieces = c.bezier_segments()
     ref = c
     for v, m in zip(*knots.multiplicities(inner)):
