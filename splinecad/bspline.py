@@ -357,11 +357,23 @@ class BSplineCurve:
         return float(np.linalg.norm(c.max(axis=0) - c.min(axis=0)))
 
     def __repr__(self) -> str:
-        kind = "closed " if self._periodic else ""
-        rat = "rational " if self.is_rational else ""
-        a, b = self.domain
-        return (f"<{kind}{rat}BSplineCurve degree={self._degree} n={self.n_control}"
-                f" dim={self.dim} domain=[{a:g}, {b:g}]>")
+        """A constructor call that rebuilds the curve exactly (``eval(repr(c)) == c``)."""
+        from ._serial import curve_repr
+
+        return curve_repr(self)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict of the curve; :meth:`from_dict` rebuilds it exactly."""
+        from ._serial import curve_to_dict
+
+        return curve_to_dict(self)
+
+    @classmethod
+    def from_dict(cls, data: Any) -> BSplineCurve:
+        """The curve of a :meth:`to_dict` dict (validated like the constructor's input)."""
+        from ._serial import curve_from_dict
+
+        return curve_from_dict(cls, data)
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, BSplineCurve):

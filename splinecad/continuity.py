@@ -94,7 +94,31 @@ class Continuity:
     tol: float
 
     def __str__(self) -> str:
-        return f"{_c_name(self.parametric)} {_g_name(self.geometric)}"
+        """``"C1 G1: ..."`` with what is continuous and the first jump, in words.
+
+        >>> from splinecad import BezierCurve, join_continuity
+        >>> a = BezierCurve([[0.0, 0.0], [1.0, 0.0]])
+        >>> print(join_continuity(a, BezierCurve([[1.0, 0.5], [2.0, 0.5]])))
+        gap: the ends are 5.0e-01 apart (relative to the size, tolerance 1e-12)
+        """
+        tol = f"tolerance {self.tol:.0e}"
+        if self.parametric < 0:
+            return f"gap: the ends are {self.jumps[0]:.1e} apart (relative to the size, {tol})"
+        head = f"{_c_name(self.parametric)} {_g_name(self.geometric)}: "
+        if self.parametric == math.inf:
+            par = f"every derivative continuous ({tol})"
+        else:
+            k = int(self.parametric) + 1
+            jump = f"{self.jumps[k]:.1e}" if k < len(self.jumps) else "more than the tolerance"
+            same = "D0" if k == 1 else f"D0..D{k - 1}"
+            par = f"{same} continuous, D{k} jumps by {jump} (relative, {tol})"
+        if self.geometric >= 2 or self.parametric >= 2:
+            geo = "unit tangent and curvature continuous"
+        elif self.geometric == 1:
+            geo = f"unit tangent continuous, curvature jumps by {self.curvature_jump:.1e}"
+        else:
+            geo = f"unit tangent jumps by {self.tangent_jump:.1e}"
+        return head + par + "; " + geo
 
 
 def _c_name(k: int | float) -> str:

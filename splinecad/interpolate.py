@@ -63,6 +63,13 @@ def _as_points(points: ArrayLike) -> FloatArray:
             f"points must have shape (n, dim), e.g. [[x0, y0], [x1, y1], ...]; got shape"
             f" {pts.shape}"
         )
+    n, dim = pts.shape
+    if dim > n and dim > 3:
+        raise DimensionError(
+            f"points has shape {pts.shape}: {n} points in {dim} dimensions (more dimensions"
+            f" than points) looks transposed, e.g. scipy splprep's (dim, n) layout; pass"
+            f" points.T, an array of shape ({dim}, {n})"
+        )
     check_finite(pts, "points")
     return pts
 

@@ -10,8 +10,16 @@ a property can be checked to ~1e-12 relative to the curve's size:
   ``1e-9`` (relative to the domain's length) apart;
 * domains start in ``[-2, 2]`` and are ``0.5`` to ``4`` long.
 
-Sizes (``degree``, ``dim``, ``n``, ``multiplicity``) may be given either as
-fixed integers or as strategies drawing integers.
+Parameters (``degree``, ``dim``, ``n``, ``multiplicity``, ``kind``,
+``rational``, ``periodic``) may be given either as fixed values or as
+strategies drawing them, e.g. ``curves(kind=st.sampled_from(["clamped",
+"repeated"]), degree=st.integers(2, 4))``.
+
+``curves(occ_compatible=True)`` (and ``closed_curves``/``knot_vectors`` with
+the same option) draws only curves OpenCASCADE's ``Geom_BSplineCurve``
+accepts: dimension 2 or 3, degree <= 25, interior multiplicities <= degree.
+The default draws every curve splinecad supports (dimension 1, interior
+knots of multiplicity ``degree + 1``), which OCCT partly refuses.
 
 This is the only splinecad module that imports Hypothesis.
 
@@ -30,7 +38,7 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any, Literal, TypeVar
+from typing import Any, Literal, TypeVar, cast
 
 import numpy as np
 from hypothesis import reject
@@ -93,6 +101,43 @@ def _draw_int(draw: Callable[[st.SearchStrategy[T]], T], value: Any, name: str) 
     return int(x)
 
 
+#: OpenCASCADE's Geom_BSplineCurve::MaxDegree().
+OCC_MAX_DEGREE = 25
+
+
+def _draw_kind(draw: Callable[[st.SearchStrategy[Any]], Any], kind: Any) -> str:
+    """The knot kind: a fixed name or one drawn from a strategy; ``"any"`` stays."""
+    k = draw(kind) if isinstance(kind, st.SearchStrategy) else kind
+    if not isinstance(k, str) or k not in KNOT_KINDS + ("any",):
+        raise InvalidArgument(f"kind must be one of {KNOT_KINDS + ('any',)} (or a strategy"
+                              f" drawing them), got {k!r}")
+    return k
+
+
+def _occ_degree(draw: Callable[[st.SearchStrategy[Any]], Any], degree: Any) -> int:
+    """A degree OCCT accepts: a fixed one above 25 is an error, a drawn one is discarded."""
+    p = _draw_int(draw, degree, "degree")
+    if p > OCC_MAX_DEGREE:
+        if isinstance(degree, st.SearchStrategy):
+            reject()
+        raise InvalidArgument(f"occ_compatible=True needs degree <= {OCC_MAX_DEGREE}"
+                              f" (OpenCASCADE's MaxDegree), got {p}")
+    return p
+
+
+def _occ_dim(draw: Callable[[st.SearchStrategy[Any]], Any], dim: Any) -> int:
+    """A dimension OCCT accepts (2 or 3); the default strategy draws 2..3."""
+    if dim is _DIMS:
+        return int(draw(st.integers(2, 3)))
+    d = _draw_int(draw, dim, "dim")
+    if d not in (2, 3):
+        if isinstance(dim, st.SearchStrategy):
+            reject()
+        raise InvalidArgument(f"occ_compatible=True needs dim 2 or 3 (OpenCASCADE curves"
+                              f" live in 2-D or 3-D), got {d}")
+    return d
+
+
 def degrees(min_degree: int = 1, max_degree: int = 5) -> st.SearchStrategy[int]:
     """Polynomial degrees in ``[min_degree, max_degree]``.
 
@@ -153,7 +198,8 @@ def _minimum_n(degree: int, kind: str, multiplicity: int) -> int:
 
 @st.composite
 def knot_vectors(draw: Callable[[st.SearchStrategy[Any]], Any], n: IntLike, degree: IntLike,
-                 kind: Kind = "any", *, multiplicity: IntLike | None = None,
+                 kind: Kind | st.SearchStrategy[str] = "any", *,
+                 multiplicity: IntLike | None = None, occ_compatible: bool = False,
                  ) -> FloatArray:
     """Flat knot vectors of ``n + degree + 1`` knots for ``n`` control points.
 
@@ -161,7 +207,7 @@ def knot_vectors(draw: Callable[[st.SearchStrategy[Any]], Any], n: IntLike, degr
     ----------
     n, degree : int or strategy
         Number of control points and the degree.
-    kind : str
+    kind : str or strategy of str
         ``"uniform"`` (unclamped, equally spaced), ``"clamped_uniform"``,
         ``"clamped"`` (clamped ends, non-uniform interior), ``"unclamped"``
         (non-uniform, no repeated end knots), ``"repeated"`` (clamped, with
@@ -173,6 +219,10 @@ def knot_vectors(draw: Callable[[st.SearchStrategy[Any]], Any], n: IntLike, degr
         For ``"repeated"``: the multiplicity of the repeated interior knot
         (at most ``degree + 1``; ``n`` must be at least
         ``degree + 1 + multiplicity``).
+    occ_compatible : bool
+        Only knot vectors OpenCASCADE accepts: interior multiplicities at
+        most ``degree`` (a drawn multiplicity is capped, a fixed one above
+        ``degree`` raises).
 
     Raises
     ------
@@ -191,42 +241,47 @@ def knot_vectors(draw: Callable[[st.SearchStrategy[Any]], Any], n: IntLike, degr
     ...     assert knots.multiplicities(k[3:-3])[1].max() == 3
     >>> test_mult()
     """
-    p = _draw_int(draw, degree, "degree")
+    p = _occ_degree(draw, degree) if occ_compatible else _draw_int(draw, degree, "degree")
     nn = _draw_int(draw, n, "n")
-    if kind == "any":
-        kind = draw(st.sampled_from(KNOT_KINDS))
-        if nn < _minimum_n(p, kind, 2):
-            kind = "clamped"
-    if kind not in KNOT_KINDS:
-        raise InvalidArgument(f"kind must be one of {KNOT_KINDS + ('any',)}, got {kind!r}")
-    if kind == "repeated":
-        mult = (draw(st.integers(2, max(2, min(p + 1, nn - p - 1)))) if multiplicity is None
-                else _draw_int(draw, multiplicity, "multiplicity"))
-        if not 1 <= mult <= p + 1:
+    kname = _draw_kind(draw, kind)
+    if kname == "any":
+        kname = draw(st.sampled_from(KNOT_KINDS))
+        if nn < _minimum_n(p, kname, 2):
+            kname = "clamped"
+    top = p if occ_compatible else p + 1  # the largest interior multiplicity allowed
+    if kname == "repeated":
+        if multiplicity is None:
+            mult = draw(st.integers(min(2, top), max(min(2, top), min(top, nn - p - 1))))
+        else:
+            mult = _draw_int(draw, multiplicity, "multiplicity")
+            if occ_compatible and isinstance(multiplicity, st.SearchStrategy):
+                mult = min(mult, top)
+        if not 1 <= mult <= top:
             raise InvalidArgument(
-                f"multiplicity must be in [1, degree + 1 = {p + 1}], got {mult}")
+                f"multiplicity must be in [1, {'degree' if occ_compatible else 'degree + 1'}"
+                f" = {top}]{' with occ_compatible=True' if occ_compatible else ''}, got {mult}")
     else:
         mult = 1
-    if p >= 1 and nn < _minimum_n(p, kind, mult) and isinstance(n, st.SearchStrategy):
+    if p >= 1 and nn < _minimum_n(p, kname, mult) and isinstance(n, st.SearchStrategy):
         reject()  # a drawn n too small for this kind: discard the example
-    if p < 1 or nn < _minimum_n(p, kind, mult):
+    if p < 1 or nn < _minimum_n(p, kname, mult):
         raise InvalidArgument(
-            f"{kind!r} knots of degree {p} with multiplicity {mult} need n >="
-            f" {_minimum_n(p, kind, mult)} control points, got n = {nn}")
+            f"{kname!r} knots of degree {p} with multiplicity {mult} need n >="
+            f" {_minimum_n(p, kname, mult)} control points, got n = {nn}")
     a, b = draw(_domains())
     inner_count = nn - p - 1  # interior knots of a clamped vector
-    if kind in ("uniform", "unclamped"):
-        pts = _place(draw, nn + p, uniform=kind == "uniform")
+    if kname in ("uniform", "unclamped"):
+        pts = _place(draw, nn + p, uniform=kname == "uniform")
         # map so that the domain knots[p] .. knots[n] is [a, b]
         lo, hi = pts[p], pts[nn]
         k = a + (pts - lo) * ((b - a) / (hi - lo))
         k[p], k[nn] = a, b
         return np.asarray(k, dtype=np.float64)
-    if kind == "clamped_uniform":
+    if kname == "clamped_uniform":
         inner = np.linspace(a, b, inner_count + 2)[1:-1]
-    elif kind == "clamped":
+    elif kname == "clamped":
         inner = a + (b - a) * _place(draw, inner_count + 1, uniform=False)[1:-1]
-    elif kind == "repeated":
+    elif kname == "repeated":
         mults = _interior_multiplicities(draw, inner_count, mult)
         distinct = a + (b - a) * _place(draw, len(mults) + 1, uniform=False)[1:-1]
         inner = np.repeat(distinct, mults)
@@ -394,9 +449,11 @@ def weights(draw: Callable[[st.SearchStrategy[Any]], Any], n: IntLike, *, low: f
 @st.composite
 def curves(draw: Callable[[st.SearchStrategy[Any]], Any], degree: IntLike = _DEGREES,
            dim: IntLike = _DIMS, rational: bool | st.SearchStrategy[bool] = False,
-           periodic: bool | st.SearchStrategy[bool] = False, kind: Kind = "any", *,
+           periodic: bool | st.SearchStrategy[bool] = False,
+           kind: Kind | st.SearchStrategy[str] = "any", *,
            n: IntLike | None = None, multiplicity: IntLike | None = None,
-           generic: bool = False, bound: float = 10.0) -> BSplineCurve:
+           generic: bool = False, bound: float = 10.0,
+           occ_compatible: bool = False) -> BSplineCurve:
     """B-spline or NURBS curves (:class:`~splinecad.BSplineCurve`).
 
     Parameters
@@ -406,7 +463,7 @@ def curves(draw: Callable[[st.SearchStrategy[Any]], Any], degree: IntLike = _DEG
         Whether to draw weights, and whether to build a closed curve through
         :func:`closed_curves` (then ``kind`` is ignored and ``multiplicity``
         is the interior multiplicity).
-    kind : str
+    kind : str or strategy of str
         The knot-vector kind, see :func:`knot_vectors`.
     n : int or strategy, optional
         Number of control points; by default the minimum the kind needs plus
@@ -414,35 +471,59 @@ def curves(draw: Callable[[st.SearchStrategy[Any]], Any], degree: IntLike = _DEG
     multiplicity : int or strategy, optional
         See :func:`knot_vectors`.
     generic, bound : see :func:`control_points`.
+    occ_compatible : bool
+        Only curves OpenCASCADE's ``Geom_BSplineCurve`` accepts (dimension 2
+        or 3 -- the default ``dim`` then draws 2..3 --, degree <= 25, interior
+        multiplicities <= degree).  Fixed arguments outside these raise
+        :class:`hypothesis.errors.InvalidArgument`; drawn ones are discarded
+        (multiplicities are capped).
 
     Examples
     --------
     >>> from hypothesis import given, settings
+    >>> from hypothesis import strategies as st
     >>> from splinecad import strategies as sst
     >>> @given(sst.curves(degree=2, dim=3, rational=True, kind="clamped"))
     ... @settings(max_examples=10, deadline=None)
     ... def test_clamped_start(c):
     ...     assert c.is_rational and c.is_clamped
     >>> test_clamped_start()
+    >>> @given(sst.curves(kind=st.sampled_from(["repeated", "clamped"]), occ_compatible=True))
+    ... @settings(max_examples=10, deadline=None)
+    ... def test_occ_accepts(c):
+    ...     assert c.dim in (2, 3) and c.is_clamped
+    >>> test_occ_accepts()
     """
     if draw(_strategy_bool(periodic, "periodic")):
         return draw(closed_curves(degree, dim, rational=rational, n=n,
                                   interior_multiplicity=multiplicity, generic=generic,
-                                  bound=bound))
-    p = _draw_int(draw, degree, "degree")
+                                  bound=bound, occ_compatible=occ_compatible))
+    if occ_compatible:
+        p = _occ_degree(draw, degree)
+        dim = _occ_dim(draw, dim)
+    else:
+        p = _draw_int(draw, degree, "degree")
+    kname = _draw_kind(draw, kind)
     if n is None:
-        if kind == "any":
-            kind = draw(st.sampled_from(KNOT_KINDS))
+        if kname == "any":
+            kname = draw(st.sampled_from(KNOT_KINDS))
         mult = 1
-        if kind == "repeated":
-            mult = (draw(st.integers(2, p + 1)) if multiplicity is None
-                    else _draw_int(draw, multiplicity, "multiplicity"))
-        lo = _minimum_n(p, kind, mult)
+        top = p if occ_compatible else p + 1
+        if kname == "repeated":
+            if multiplicity is None:
+                mult = draw(st.integers(min(2, top), top))
+            else:
+                mult = _draw_int(draw, multiplicity, "multiplicity")
+                if occ_compatible and isinstance(multiplicity, st.SearchStrategy):
+                    mult = min(mult, top)
+        lo = _minimum_n(p, kname, mult)
         nn = draw(st.integers(lo, lo + 6))
-        k = draw(knot_vectors(nn, p, kind, multiplicity=mult))
+        k = draw(knot_vectors(nn, p, cast(Kind, kname), multiplicity=mult,
+                              occ_compatible=occ_compatible))
     else:
         nn = _draw_int(draw, n, "n")
-        k = draw(knot_vectors(nn, p, kind, multiplicity=multiplicity))
+        k = draw(knot_vectors(nn, p, cast(Kind, kname), multiplicity=multiplicity,
+                              occ_compatible=occ_compatible))
     ctrl = draw(control_points(nn, dim, bound=bound, generic=generic))
     w = draw(weights(nn)) if draw(_strategy_bool(rational, "rational")) else None
     return BSplineCurve(ctrl, k, p, weights=w)
@@ -463,7 +544,8 @@ def closed_curves(draw: Callable[[st.SearchStrategy[Any]], Any],
                   uniform: bool | st.SearchStrategy[bool] = _BOOLS,
                   seam_multiplicity: IntLike | None = None,
                   interior_multiplicity: IntLike | None = None,
-                  generic: bool = False, bound: float = 10.0) -> BSplineCurve:
+                  generic: bool = False, bound: float = 10.0,
+                  occ_compatible: bool = False) -> BSplineCurve:
     """Closed (periodic) curves built with :meth:`BSplineCurve.closed`.
 
     Parameters
@@ -481,6 +563,8 @@ def closed_curves(draw: Callable[[st.SearchStrategy[Any]], Any],
         (default 1: all interior knots simple).  Values drawn from a
         strategy are capped at ``degree``; a fixed value above it raises
         :class:`hypothesis.errors.InvalidArgument`.
+    occ_compatible : bool
+        Dimension 2 or 3 and degree <= 25 only (see :func:`curves`).
 
     Examples
     --------
@@ -492,7 +576,11 @@ def closed_curves(draw: Callable[[st.SearchStrategy[Any]], Any],
     ...     assert c.is_periodic and c.periodic_knots[1] == c.periodic_knots[0]
     >>> test_wraps()
     """
-    p = _draw_int(draw, degree, "degree")
+    if occ_compatible:
+        p = _occ_degree(draw, degree)
+        dim = _occ_dim(draw, dim)
+    else:
+        p = _draw_int(draw, degree, "degree")
     ms = 1 if seam_multiplicity is None else _draw_int(draw, seam_multiplicity,
                                                         "seam_multiplicity")
     mi = 1 if interior_multiplicity is None else _draw_int(draw, interior_multiplicity,

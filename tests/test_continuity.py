@@ -126,13 +126,17 @@ def test_join_of_reparametrised_pieces():
 def test_str_and_objects():
     c = BSplineCurve([[0, 0], [1, 1], [2, 0], [3, 1]], [0, 0, 0, 1, 2, 2, 2], 2)
     got = continuity_at(c, 1.0)
-    assert isinstance(got, Continuity) and str(got) == "C1 G1"
+    assert isinstance(got, Continuity)
+    assert str(got).startswith("C1 G1: D0..D1 continuous, D2 jumps by")
     assert len(got.jumps) == 3 and got.jumps[0] < 1e-15
     report = continuity_report(c)
     assert isinstance(report, ContinuityReport) and len(report) == 1
     text = str(report)
     assert "multiplicity" in text and "C1" in text
-    assert str(continuity_at(c, 0.5)) == "C-inf G2"
+    assert str(continuity_at(c, 0.5)).startswith("C-inf G2: every derivative continuous")
+    gap = join_continuity(BezierCurve([[0.0, 0.0], [1.0, 0.0]]),
+                          BezierCurve([[1.0, 0.5], [2.0, 0.5]]))
+    assert str(gap).startswith("gap: the ends are 5.0e-01 apart")
     line = BSplineCurve([[0.0], [1.0]], [0, 0, 1, 1], 1)
     assert str(line.continuity_report()) == "no interior knots: C-inf G2"
     assert line.continuity_report().parametric == math.inf
