@@ -2,9 +2,15 @@
 
 - :func:`render_curve`: the curve, its control polygon, its knots (points on
   the curve) and the convex hull of each segment's control points, rendered
-  off-screen with pyvista (no display needed);
+  off-screen with pyvista (no display needed), with a legend; given a
+  matplotlib ``ax=`` it draws there instead (:func:`plot_curve`);
+- :func:`plot_curve`: the same on a matplotlib axes (2-D, or 3-D axes);
 - :func:`plot_basis`: the basis functions N_{i,p} of a knot vector (matplotlib);
-- :func:`plot_errors`: measured figures against their tolerance, log scale.
+- :func:`plot_errors`: measured figures against their tolerance, log scale,
+  exact zeros on their own labeled row.
+
+Every matplotlib function takes an optional ``ax=``: it then draws on that
+axes (of the caller's figure) and returns it; without one it returns PNG bytes.
 
 pyvista and matplotlib are imported inside the functions, so importing this
 module is cheap.
@@ -22,14 +28,16 @@ from __future__ import annotations
 
 import contextlib
 import io
+import sys
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from .bspline import BSplineCurve
 
-__all__ = ["render_curve", "plot_basis", "plot_errors"]
+__all__ = ["render_curve", "plot_curve", "plot_basis", "plot_errors"]
 
 
 def _hull_faces(points: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
@@ -56,12 +64,14 @@ def _hull_faces(points: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
 
 
 def render_curve(curve: BSplineCurve, *, window_size: tuple[int, int] = (640, 480),
-                 hulls: bool = True, title: str | None = None) -> bytes:
+                 hulls: bool = True, title: str | None = None, ax: Any = None) -> Any:
     """An off-screen pyvista render of a 2D or 3D curve as PNG bytes.
 
     The curve is drawn in black, the control polygon in blue with its points,
     the knots as red points on the curve and each segment's convex hull
-    (of its degree + 1 control points) as a translucent surface.
+    (of its degree + 1 control points) as a translucent surface; a legend
+    names them and the camera frames the curve tightly.  With a matplotlib
+    ``ax`` the curve is drawn on it by :func:`plot_curve` (and ``ax`` returned).
 
     Examples
     --------
@@ -70,6 +80,8 @@ def render_curve(curve: BSplineCurve, *, window_size: tuple[int, int] = (640, 48
     >>> render_curve(c, window_size=(200, 150))[:4] == b"\\x89PNG"
     True
     """
+    if ax is not None:
+        return plot_curve(curve, ax=ax, title=title, hulls=hulls)
     import pyvista as pv
     from PIL import Image
 
@@ -108,8 +120,17 @@ def render_curve(curve: BSplineCurve, *, window_size: tuple[int, int] = (640, 48
                 plotter.add_mesh(pv.PolyData(hull[0], hull[1]), color="orange", opacity=0.12)
     if title:
         plotter.add_text(title, font_size=9, color="black")
+    legend = [["curve", "black"], ["control polygon", "royalblue"], ["knots", "red"]]
+    if hulls:
+        legend.append(["convex hulls", "orange"])
+    plotter.add_legend(legend, bcolor="white", size=(0.28, 0.2),  # type: ignore[arg-type]
+                       loc="lower right")
     if curve.dim < 3:
         plotter.view_xy()  # type: ignore[call-arg]
+    else:
+        plotter.view_isometric()  # type: ignore[call-arg]
+    plotter.reset_camera()  # type: ignore[call-arg]
+    plotter.camera.zoom(1.25)
     img = plotter.screenshot(None, return_img=True)
     plotter.close()
     buf = io.BytesIO()
@@ -126,12 +147,89 @@ def _png(fig: object) -> bytes:
     return buf.getvalue()
 
 
-def plot_basis(knots: ArrayLike, degree: int, *, title: str | None = None) -> bytes:
-    """The basis functions N_{i,p} on their domain, knots marked; PNG bytes."""
+def _pyplot() -> Any:
     import matplotlib
 
-    matplotlib.use("Agg")
+    if "matplotlib.pyplot" not in sys.modules:
+        matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_curve(curve: BSplineCurve, *, ax: Any = None, title: str | None = None,
+               hulls: bool = False, label: str = "curve", color: str = "black",
+               polygon: bool = True, samples: int = 600) -> Any:
+    """The curve, its control polygon and knots on a matplotlib axes, with a legend.
+
+    A 3-D curve needs 3-D axes (``projection="3d"``) to be drawn in 3-D; on 2-D
+    axes its (x, y) projection is drawn.  Without ``ax``, returns PNG bytes.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> from splinecad import BSplineCurve, knots
+    >>> c = BSplineCurve([[0, 0], [1, 2], [3, 2], [4, 0]], knots.clamped_uniform(4, 3), 3)
+    >>> fig, ax = plt.subplots()
+    >>> plot_curve(c, ax=ax) is ax, [t.get_text() for t in ax.get_legend().get_texts()]
+    (True, ['curve', 'control polygon', 'knots'])
+    >>> plt.close(fig)
+    """
+    plt = _pyplot()
+    own = ax is None
+    if own:
+        fig, ax = plt.subplots(figsize=(5.0, 3.6))
+    is3d = getattr(ax, "name", "") == "3d"
+    a, b = curve.domain
+    pts = curve(np.linspace(a, b, samples))
+    ctrl = np.asarray(curve.control_points)
+    distinct = np.unique(curve.knots)
+    kx = curve(distinct[(distinct >= a) & (distinct <= b)])
+
+    def xyz(p: np.ndarray) -> list[np.ndarray]:
+        cols = [p[:, i] if i < p.shape[1] else np.zeros(len(p)) for i in range(3 if is3d else 2)]
+        if p.shape[1] == 1:  # a 1-D curve: its coordinate against the parameter index
+            cols = [np.arange(len(p), dtype=float), p[:, 0]] + ([np.zeros(len(p))] if is3d else [])
+        return cols
+
+    ax.plot(*xyz(pts), color=color, lw=2, label=label)
+    if polygon:
+        ax.plot(*xyz(ctrl), color="royalblue", lw=0.8, marker="o", ms=3.5,
+                label="control polygon")
+        if hulls and curve.dim == 2:
+            from matplotlib.patches import Polygon
+
+            p, k = curve.degree, curve.knots
+            for j in range(p, curve.n_control):
+                hull = _hull_faces(ctrl[j - p: j + 1]) if k[j] < k[j + 1] else None
+                if hull is not None and hull[1].size > 3:
+                    ring = hull[0][hull[1][1:]]
+                    ax.add_patch(Polygon(ring, alpha=0.1, color="orange"))
+        ax.plot(*xyz(kx), ls="none", marker="o", ms=5, color="red", label="knots")
+    if not is3d:
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("x" if curve.dim > 1 else "control point index")
+        ax.set_ylabel("y")
+    else:
+        ax.set_xlabel("x")
+        ax.set_ylabel("y")
+        ax.set_zlabel("z")
+    ax.margins(0.04)
+    if title:
+        ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7, loc="best")
+    if own:
+        fig.tight_layout()
+        return _png(fig)
+    return ax
+
+
+def plot_basis(knots: ArrayLike, degree: int, *, title: str | None = None,
+               ax: Any = None) -> Any:
+    """The basis functions N_{i,p} on their domain, knots marked; PNG bytes (or ``ax``)."""
+    plt = _pyplot()
 
     from . import basis
     from . import knots as _knots
@@ -146,36 +244,73 @@ def plot_basis(knots: ArrayLike, degree: int, *, title: str | None = None) -> by
     full = np.zeros((u.size, n))
     cols = span[:, None] - p + np.arange(p + 1)[None, :]
     np.put_along_axis(full, cols, vals, axis=1)
-    fig, ax = plt.subplots(figsize=(6.4, 2.8))
-    ax.plot(u, full, lw=1.2)
-    for x in np.unique(k[(k >= a) & (k <= b)]):
-        ax.axvline(x, color="0.8", lw=0.6, zorder=0)
+    own = ax is None
+    if own:
+        fig, ax = plt.subplots(figsize=(6.4, 2.8))
+    lines = ax.plot(u, full, lw=1.2)
+    for i, line in enumerate(lines[:8]):
+        line.set_label(f"N{i},{p}")
+    for j, x in enumerate(np.unique(k[(k >= a) & (k <= b)])):
+        ax.axvline(x, color="0.8", lw=0.6, zorder=0, label="knots" if j == 0 else None)
     ax.set_xlabel("u")
     ax.set_ylabel("N_{i,p}(u)")
-    ax.set_title(title or f"B-spline basis, degree {p}, {n} functions")
-    return _png(fig)
+    ax.set_title(title or f"B-spline basis, degree {p}, {n} functions", fontsize=9)
+    ax.legend(fontsize=6, ncol=3, loc="upper right")
+    ax.margins(x=0.01)
+    if own:
+        return _png(fig)
+    return ax
 
 
 def plot_errors(labels: Sequence[str], figures: Sequence[Sequence[float]], tolerance: float,
-                *, title: str = "measured figures") -> bytes:
-    """Each label's measured figures (one dot per case) on a log scale, tolerance dashed."""
-    import matplotlib
+                *, title: str = "measured figures", ax: Any = None,
+                tolerances: Sequence[float | None] | None = None) -> Any:
+    """Each label's measured figures (one dot per case) on a log scale, tolerance dashed.
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7.5, 3.2))
-    floor = 1e-18
+    Exact zeros cannot sit on a log axis: they are drawn on their own row
+    below the others, labeled "exact 0".  ``tolerances`` (one per label)
+    draws each label's own tolerance when it differs from ``tolerance``.
+    """
+    plt = _pyplot()
+    own = ax is None
+    if own:
+        fig, ax = plt.subplots(figsize=(7.5, 3.4))
+    positive = [v for vals in figures for v in vals if v > 0 and np.isfinite(v)]
+    low = min(positive + [tolerance]) if positive else tolerance
+    zero_row = 10 ** (np.floor(np.log10(low)) - 1.5)
+    any_zero = False
     for i, values in enumerate(figures):
-        v = np.maximum(np.asarray(values, dtype=np.float64), floor)
-        if v.size:
-            x = i + np.linspace(-0.25, 0.25, v.size)
-            ax.scatter(x, v, s=8, alpha=0.6)
+        v = np.asarray(values, dtype=np.float64)
+        if not v.size:
+            continue
+        x = i + np.linspace(-0.25, 0.25, v.size)
+        nz = v > 0
+        ax.scatter(x[nz], v[nz], s=8, alpha=0.6, color="C0",
+                   label="measured (one dot per case)" if i == 0 or not any(
+                       len(f) for f in figures[:i]) else None)
+        if (~nz).any():
+            any_zero = True
+            ax.scatter(x[~nz], np.full(int((~nz).sum()), zero_row), s=8, marker="s",
+                       color="0.45", label=None)
     ax.axhline(tolerance, color="red", ls="--", lw=1, label=f"tolerance {tolerance:g}")
+    for i, t in enumerate(tolerances or []):
+        if t is not None and t > 0 and t != tolerance:
+            ax.hlines(t, i - 0.35, i + 0.35, color="red", lw=1.5)
     ax.set_yscale("log")
+    if any_zero:
+        ax.axhline(zero_row * 3, color="0.7", lw=0.6)
+        ax.scatter([], [], s=8, marker="s", color="0.45", label="exactly 0")
+        ticks = [t for t in ax.get_yticks() if t > zero_row * 3]
+        ax.set_yticks([zero_row] + ticks)
+        ax.set_yticklabels(["exact 0"] + [f"1e{int(round(np.log10(t)))}" for t in ticks])
+        ax.set_ylim(zero_row / 3, max(positive + [tolerance]) * 30)
     ax.set_xticks(range(len(labels)))
     ax.set_xticklabels(labels, rotation=45, ha="right", fontsize=8)
+    ax.set_xlim(-0.6, len(labels) - 0.4)
+    ax.set_xlabel("check")
     ax.set_ylabel("relative figure")
-    ax.set_title(title)
-    ax.legend(fontsize=8)
-    return _png(fig)
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=7, loc="upper left")
+    if own:
+        return _png(fig)
+    return ax

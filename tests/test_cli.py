@@ -82,12 +82,19 @@ def test_unwritable_report_folder_is_exit_2_before_any_work(
     assert code == 2
 
 
-def test_bad_arguments() -> None:
-    with pytest.raises(SystemExit) as exc:
-        main(["validate", "--category", "no-such-category"])
-    assert exc.value.code == 2
-    with pytest.raises(SystemExit):
-        main(["validate", "--cases", "0"])
+def test_bad_arguments_name_the_bad_value(capsys: pytest.CaptureFixture[str]) -> None:
+    for argv, needle in ((["--category", "no-such-category"], "'no-such-category'"),
+                         (["--category="], "empty category name ''"),
+                         (["--category", "bezier,,nosuch"], "'nosuch'"),
+                         (["--cases", "0"], "got 0"), (["--jobs", "two"], "'two'")):
+        with pytest.raises(SystemExit) as exc:
+            main(["validate", *argv])
+        assert exc.value.code == 2
+        err = capsys.readouterr().err
+        first = err.splitlines()[0]
+        assert first.startswith("splinecad validate: error: ") and needle in first, err
+        assert "usage:" not in err  # no top usage line first
+        assert len(err.splitlines()) == 2 and "--help" in err
 
 
 def test_list_categories(capsys: pytest.CaptureFixture[str]) -> None:
@@ -107,12 +114,16 @@ def test_parallel_jobs_give_the_same_results(tmp_path: Path) -> None:
 
 def test_report_pictures(tmp_path: Path) -> None:
     out = tmp_path / "pics"
-    code = main(["validate", "--cases", "2", "--category", "clamped", "--no-progress",
+    code = main(["validate", "--cases", "1", "--category", "clamped,periodic", "--no-progress",
                  "--jobs", "1", "--report", str(out)])
     assert code == 0
     html = (out / "report.html").read_text()
-    assert html.count("data:image/png;base64,") >= 3
-    assert json.loads((out / "results.json").read_text())["picture_problems"] == []
+    # one picture per category, the strip plot, and the 3-D view with both curves
+    assert html.count("data:image/png;base64,") == 2 + 1
+    assert "id='splinecad-viewer'" in html and html.count('"name":"') == 2
+    data = json.loads((out / "results.json").read_text())
+    assert data["picture_problems"] == []
+    assert "http://" not in html and "https://" not in html  # self-contained, no CDN
 
 
 def test_step_audit_reports_broken_files_and_goes_on(

@@ -21,7 +21,6 @@ from __future__ import annotations
 import base64
 import html
 import json
-import math
 import os
 import time
 from pathlib import Path
@@ -88,32 +87,65 @@ def _num(v: Any) -> float | None:
         return None
 
 
-def _cell_text(cell: dict[str, Any] | None) -> str:
-    if cell is None:
-        return "-"
-    st = cell["status"]
-    mark = "*" if cell["occt_discrepancies"] else ""
-    if st in (PASS, FAIL):
-        w = cell["worst"]
-        fig = "inf" if w is not None and math.isinf(w) else f"{w:.0e}" if w else "0"
-        return f"{'ok' if st == PASS else 'FAIL'} {fig}{mark}"
-    if st == ERROR:
-        return "ERROR"
-    return f"{st}{mark}"
+def format_table(summary: dict[str, dict[str, Any]], checks: list[str], *,
+                 width: int | None = None) -> str:
+    """The category x check table (see :func:`validation.console.format_table`)."""
+    from .console import format_table as table
+
+    return table(summary, checks, width=width)
 
 
-def format_table(summary: dict[str, dict[str, Any]], checks: list[str]) -> str:
-    """The category x check table: pass/fail and the worst figure; * = OCCT discrepancy."""
-    shown = [c for c in checks if any(c in cat for cat in summary.values())]
-    width = max([len(c) for c in summary] + [8])
-    cols = [max(len(c), 10) for c in shown]
-    lines = [" ".join([f"{'category':<{width}}"] + [f"{c:>{w}}" for c, w in zip(shown, cols)])]
-    for cat, cells in summary.items():
-        row = [f"{cat:<{width}}"]
-        for c, w in zip(shown, cols):
-            row.append(f"{_cell_text(cells.get(c)):>{w}}")
-        lines.append(" ".join(row))
-    return "\n".join(lines)
+# -- the report folder: staged, then published in one rename ----------------------------
+def staging_dir(path: str | os.PathLike[str]) -> Path:
+    """A fresh, writable staging folder next to the report folder ``path``.
+
+    Raises
+    ------
+    ReportError
+        When the folder cannot be created there.
+    """
+    import tempfile
+
+    target = Path(path)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        if target.exists() and not target.is_dir():
+            raise ReportError(f"report folder {str(target)!r} is not writable: it is a file")
+        staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.partial-", dir=target.parent))
+        umask = os.umask(0)
+        os.umask(umask)
+        staging.chmod(0o777 & ~umask)  # mkdtemp's 0700 would make the report private
+        return staging
+    except OSError as exc:
+        raise ReportError(f"report folder {str(target)!r} is not writable:"
+                          f" {exc.strerror or exc}") from None
+
+
+def publish(staging: Path, path: str | os.PathLike[str]) -> Path:
+    """Move the finished report into place (an older report is replaced whole)."""
+    import shutil
+
+    target = Path(path)
+    old = None
+    try:
+        if target.exists():
+            old = target.with_name(f".{target.name}.old-{os.getpid()}")
+            os.replace(target, old)
+        os.replace(staging, target)
+    except OSError as exc:
+        if old is not None and not target.exists():
+            os.replace(old, target)
+        raise ReportError(f"cannot write the report folder {str(target)!r}: {exc}") from None
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+    return target
+
+
+def discard(staging: Path) -> None:
+    """Remove an unfinished staging folder."""
+    import shutil
+
+    shutil.rmtree(staging, ignore_errors=True)
 
 
 def write_json(folder: Path, payload: dict[str, Any]) -> Path:
@@ -136,27 +168,64 @@ def _json_default(obj: Any) -> Any:
 
 
 _CSS = """
-body{font-family:sans-serif;margin:1.5em;color:#222} table{border-collapse:collapse;font-size:12px}
+body{font-family:sans-serif;margin:1em 1.5em;color:#222}
+table{border-collapse:collapse;font-size:12px}
 td,th{border:1px solid #ccc;padding:2px 5px;text-align:right} th{background:#eee}
 td.pass{background:#e5f5e0} td.fail,td.error{background:#fcbba1} td.skip{background:#fff7bc}
-td.na{color:#999} td.cat{text-align:left;font-weight:bold} img{max-width:100%;margin:4px}
-.figs{display:flex;flex-wrap:wrap} .fig{width:48%} pre{font-size:11px;white-space:pre-wrap}
+td.na{color:#999} td.cat{text-align:left;font-weight:bold} img{max-width:100%;margin:2px}
+.figs{display:flex;flex-wrap:wrap;gap:6px} .fig{width:49%} .fig h3{font-size:13px;margin:4px 0}
+pre{font-size:11px;white-space:pre-wrap;background:#f6f6f6;padding:6px}
+.verdict-pass{color:#1a7f37} .verdict-fail{color:#b42318} p.legend{font-size:12px;color:#444}
 """
 
 
-def write_html(folder: Path, payload: dict[str, Any],
-               pictures: list[tuple[str, bytes]]) -> Path:
-    """report.html with the summary table, findings and embedded PNG pictures."""
+def discrepancy_section(cases: list[dict[str, Any]], seed: int, folder: Path
+                        ) -> list[dict[str, Any]]:
+    """OCCT discrepancies grouped by kind, worst first, with a reproducer script per kind
+    written into ``folder`` (``occt-<kind>.py``)."""
+    from . import discrepancies
+    from .cases import make_case
+
+    out = []
+    for kind, items in sorted(discrepancies.group(cases).items(), key=lambda kv: -len(kv[1])):
+        k = discrepancies.describe(kind)
+        entry: dict[str, Any] = {"kind": kind, "title": k.title, "explanation": k.explanation,
+                                 "count": len(items), "worst": items[0], "items": items,
+                                 "snippet": None, "snippet_source": None}
+        try:
+            src = discrepancies.snippet(kind, make_case(items[0]["case"], seed))
+        except Exception as exc:  # a reproducer is a nicety; say why there is none
+            src, entry["snippet_problem"] = None, f"{type(exc).__name__}: {exc}"
+        if src:
+            name = f"occt-{kind}.py"
+            try:
+                (folder / name).write_text(src)
+            except OSError as exc:
+                raise ReportError(f"cannot write {folder / name}: {exc}") from None
+            entry["snippet"], entry["snippet_source"] = name, src
+        out.append(entry)
+    return out
+
+
+def write_html(folder: Path, payload: dict[str, Any], pictures: list[dict[str, Any]]) -> Path:
+    """report.html: verdict, summary table, failures, OCCT discrepancies by kind (with their
+    reproducers), pictures and the interactive 3-D view; one self-contained file."""
+    from .console import cell_text, legend
+    from .viewer import viewer_html
+
     summary = payload["summary"]
     checks = payload["checks"]
     esc = html.escape
+    ok = payload["passed"]
     parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>splinecad validation"
              f"</title><style>{_CSS}</style></head><body>",
-             f"<h1>splinecad validation: {'PASS' if payload['passed'] else 'FAIL'}</h1>",
-             f"<p>{esc(payload['headline'])}</p>"]
-    parts.append("<h2>Summary (worst figure per category and check; tolerance "
-                 f"{payload['tolerance']:g} relative, * = OCCT discrepancy)</h2><table><tr>"
-                 "<th>category</th>" + "".join(f"<th>{esc(c)}</th>" for c in checks) + "</tr>")
+             f"<h1 class='verdict-{'pass' if ok else 'fail'}'>splinecad validation:"
+             f" {'PASS' if ok else 'FAIL'}</h1>", f"<p>{esc(payload['headline'])}</p>"]
+    if payload.get("without_occt"):
+        parts.append("<p><b>Run without OCCT (--without-occt): the checks against"
+                     " OpenCASCADE were not run.</b></p>")
+    parts.append("<h2>Summary</h2><table><tr><th>category</th>"
+                 + "".join(f"<th>{esc(c)}</th>" for c in checks) + "</tr>")
     for cat, cells in summary.items():
         parts.append(f"<tr><td class='cat'>{esc(cat)}</td>")
         for c in checks:
@@ -165,22 +234,66 @@ def write_html(folder: Path, payload: dict[str, Any],
             tip = "" if cell is None else esc(
                 f"pass {cell['pass']}, fail {cell['fail']}, error {cell['error']}, n/a"
                 f" {cell['n/a']}, skip {cell['skip']}; worst case {cell['worst_case']}")
-            parts.append(f"<td class='{cls}' title='{tip}'>{esc(_cell_text(cell))}</td>")
+            parts.append(f"<td class='{cls}' title='{tip}'>{esc(cell_text(cell))}</td>")
         parts.append("</tr>")
     parts.append("</table>")
-    for title, key in (("Failures", "failures"), ("OCCT discrepancies", "occt_discrepancies"),
-                       ("Skipped (not available)", "skipped")):
-        items = payload.get(key, [])
-        parts.append(f"<h2>{title} ({len(items)})</h2>")
-        if items:
-            parts.append("<pre>" + esc("\n".join(
-                f"{i['case']} [{i['check']}] {i['text']}" for i in items[:300])) + "</pre>")
-    parts.append("<h2>Pictures</h2><div class='figs'>")
-    for title, png in pictures:
-        data = base64.b64encode(png).decode("ascii")
-        parts.append(f"<div class='fig'><h3>{esc(title)}</h3>"
-                     f"<img src='data:image/png;base64,{data}' alt='{esc(title)}'></div>")
-    parts.append("</div>")
+    parts.append("<p class='legend'>" + esc(legend(summary, checks, payload["tolerance"], 10**4))
+                 + "</p>")
+    by_section: dict[str, list[dict[str, Any]]] = {}
+    for pic in pictures:
+        by_section.setdefault(pic["section"], []).append(pic)
+
+    def figs(section: str) -> None:
+        items = by_section.get(section, [])
+        if not items:
+            return
+        parts.append("<div class='figs'>")
+        for pic in items:
+            data = base64.b64encode(pic["png"]).decode("ascii")
+            parts.append(f"<div class='fig'><h3>{esc(pic['title'])}</h3><img class='picture'"
+                         f" src='data:image/png;base64,{data}' alt='{esc(pic['title'])}'></div>")
+        parts.append("</div>")
+
+    fails = payload.get("failures", [])
+    parts.append(f"<h2>Failures ({len(fails)})</h2>")
+    if fails:
+        parts.append("<pre>" + esc("\n".join(f"{i['case']} [{i['check']}] {i['text']}"
+                                             for i in fails[:300])) + "</pre>")
+        figs("failure")
+    kinds = payload.get("discrepancy_kinds", [])
+    n = sum(k["count"] for k in kinds)
+    parts.append(f"<h2>OCCT discrepancies ({n})</h2><p>OpenCASCADE's result is wrong there;"
+                 " splinecad's agrees with an independent reference. They do not fail the"
+                 " run.</p>")
+    for k in kinds:
+        parts.append(f"<h3>{esc(k['title'])} ({k['count']})</h3><p>{esc(k['explanation'])}</p>")
+        parts.append("<pre>" + esc("\n".join(f"{i['case']} [{i['check']}] {i['text']}"
+                                             for i in k["items"][:100])) + "</pre>")
+        if k.get("snippet_source"):
+            parts.append(f"<p>Reproduce with OCP only: <code>python {esc(k['snippet'])}</code>"
+                         "</p><details><summary>the script</summary><pre>"
+                         + esc(k["snippet_source"]) + "</pre></details>")
+        figs_k = [p for p in by_section.get("discrepancy", []) if p["title"].startswith(
+            k["title"])]
+        for pic in figs_k:
+            data = base64.b64encode(pic["png"]).decode("ascii")
+            parts.append(f"<div class='fig'><img class='picture' src='data:image/png;base64,"
+                         f"{data}' alt='{esc(pic['title'])}'></div>")
+    skipped = payload.get("skipped", [])
+    parts.append(f"<h2>Skipped ({len(skipped)})</h2>")
+    if skipped:
+        parts.append("<pre>" + esc("\n".join(f"{i['case']} [{i['check']}] {i['text']}"
+                                             for i in skipped[:300])) + "</pre>")
+    viewer = payload.get("viewer_curves") or []
+    if viewer:
+        parts.append("<h2>3-D view</h2>" + viewer_html(viewer))
+    parts.append("<h2>Every figure</h2>")
+    figs("strip")
+    parts.append("<h2>One case per category</h2>")
+    figs("category")
+    if payload.get("picture_problems"):
+        parts.append("<h2>Pictures not drawn</h2><pre>"
+                     + esc("\n".join(payload["picture_problems"])) + "</pre>")
     parts.append(f"<p><small>generated {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}"
                  "</small></p></body></html>")
     path = folder / "report.html"
@@ -211,52 +324,37 @@ def findings(cases: list[dict[str, Any]]) -> dict[str, list[dict[str, str]]]:
     return out
 
 
-#: Cases drawn in the report when they are part of the battery (pyvista renders are slow-ish).
-REPRESENTATIVE = ("repeated/3", "periodic/4", "c2-periodic/1", "bezier-join/1", "clamped/2")
-MAX_RENDERS = 3
-
-
 def make_pictures(cases: list[dict[str, Any]], seed: int, checks: list[str],
-                  tolerance: float) -> tuple[list[tuple[str, bytes]], list[str]]:
-    """Renders of a few representative curves, their basis functions, the error plot.
+                  tolerance: float, payload: dict[str, Any] | None = None,
+                  ) -> tuple[list[dict[str, Any]], list[str]]:
+    """The report's pictures (see :mod:`validation.pictures`) and the 3-D view's curves
+    (stored in ``payload["viewer_curves"]``); the problems met are returned, not raised."""
+    from .pictures import make_pictures as draw
 
-    Returns the pictures and the problems met (a picture that cannot be drawn
-    is reported, not fatal).
-    """
-    from splinecad import plot
+    payload = payload if payload is not None else {}
+    pics, problems = draw(cases, seed, checks, tolerance, payload)
+    payload["viewer_curves"], more = viewer_curves(cases, seed, payload)
+    return pics, problems + more
 
+
+def viewer_curves(cases: list[dict[str, Any]], seed: int, payload: dict[str, Any]
+                  ) -> tuple[list[dict[str, Any]], list[str]]:
+    """The curves of the 3-D view: discrepancy and failure cases first, then one per category."""
     from .cases import make_case
+    from .viewer import curve_entry
 
-    pictures: list[tuple[str, bytes]] = []
-    problems: list[str] = []
-    names = {c["name"] for c in cases if c["curve"]}
-    chosen = [n for n in REPRESENTATIVE if n in names]
-    if not chosen:
-        chosen = [c["name"] for c in cases if c["curve"]][:1]
-    for name in chosen[:MAX_RENDERS]:
+    names: dict[str, str] = {}
+    for k in payload.get("discrepancy_kinds", []):
+        names.setdefault(k["worst"]["case"], k["title"])
+    for f in payload.get("failures", [])[:10]:
+        names.setdefault(f["case"], f"FAIL [{f['check']}]")
+    for c in cases:
+        if c["curve"] and not any(n.startswith(c["category"] + "/") for n in names):
+            names.setdefault(c["name"], c["description"])
+    out, problems = [], []
+    for name, note in names.items():
         try:
-            case = make_case(name, seed)
-            pictures.append((f"{name}: {case.description}",
-                             plot.render_curve(case.curve, title=name)))
-            if len(pictures) <= 2:
-                c = case.curve
-                pictures.append((f"{name}: basis functions",
-                                 plot.plot_basis(c.knots, c.degree, title=f"{name} basis")))
-        except Exception as exc:  # pictures are a nicety; report and go on
-            problems.append(f"picture of {name}: {type(exc).__name__}: {exc}")
-    labels, figures = [], []
-    for check in checks:
-        vals = [float(r["measured"]) for c in cases for r in c["checks"]
-                if r["check"] == check and r["status"] in (PASS, FAIL)
-                and _num(r.get("measured")) is not None and math.isfinite(float(r["measured"]))
-                and (r.get("tolerance") or 0) > 0]
-        if vals:
-            labels.append(check)
-            figures.append(vals)
-    try:
-        pictures.append(("measured figures per check (one dot per case)",
-                         plot.plot_errors(labels, figures, tolerance,
-                                          title="relative figures vs tolerance")))
-    except Exception as exc:
-        problems.append(f"error plot: {type(exc).__name__}: {exc}")
-    return pictures, problems
+            out.append(curve_entry(name, make_case(name, seed).curve, note=note[:80]))
+        except Exception as exc:
+            problems.append(f"3-D view of {name}: {type(exc).__name__}: {exc}")
+    return out, problems

@@ -96,102 +96,164 @@ def _worker(args: tuple[str, int, list[str] | None]) -> CaseOutcome:
     return run_case(*args)
 
 
+@contextlib.contextmanager
+def occt_disabled() -> Iterator[None]:
+    """Run the checks as if OCP were not installed (``splinecad validate --without-occt``):
+    every OCCT comparison and the STEP round trip become n/a or skip."""
+    from . import occt
+
+    saved = occt.available, occt.step_functions
+    occt.available = lambda: False  # type: ignore[assignment]
+    occt.step_functions = lambda: None  # type: ignore[assignment]
+    try:
+        yield
+    finally:
+        occt.available, occt.step_functions = saved  # type: ignore[assignment]
+
+
+def _init_worker(no_occt: bool) -> None:
+    """Worker initializer: Ctrl-C is the parent's to handle (no tracebacks from workers);
+    the worker lives for one battery, so ``--without-occt`` holds for its lifetime."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if no_occt:
+        occt_disabled().__enter__()
+
+
 def run_battery(categories: list[str], cases_per_category: int, seed: int, *, jobs: int = 1,
-                checks: list[str] | None = None, progress: bool = True) -> list[CaseOutcome]:
-    """Run every case; results in case order whatever the number of processes."""
+                checks: list[str] | None = None, progress: bool = True,
+                no_occt: bool = False) -> list[CaseOutcome]:
+    """Run every case; results in case order whatever the number of processes.
+
+    ``progress`` draws a progress line on stderr when it is a terminal.  On
+    Ctrl-C the worker processes are terminated before ``KeyboardInterrupt``
+    propagates.
+    """
+    from .progress import Progress
+
     names = case_names(categories, cases_per_category)
     tasks = [(n, seed, checks) for n in names]
-    bar = _bar(len(tasks), progress)
+    bar = Progress(len(tasks), jobs=jobs, enabled=progress)
     results: list[CaseOutcome] = []
     try:
         if jobs <= 1 or len(tasks) < 2:
-            for t in tasks:
-                results.append(_worker(t))
-                bar.update(1)
+            with occt_disabled() if no_occt else contextlib.nullcontext():
+                for t in tasks:
+                    results.append(_worker(t))
+                    bar.update(1)
         else:
             import multiprocessing as mp
 
             ctx = mp.get_context("spawn")
-            with ctx.Pool(processes=min(jobs, len(tasks))) as pool:
+            pool = ctx.Pool(processes=min(jobs, len(tasks)), initializer=_init_worker,
+                            initargs=(no_occt,))
+            try:
                 for r in pool.imap(_worker, tasks, chunksize=max(1, len(tasks) // (8 * jobs))):
                     results.append(r)
                     bar.update(1)
+                pool.close()
+            except BaseException:
+                pool.terminate()
+                raise
+            finally:
+                pool.join()
     finally:
         bar.close()
     return results
 
 
-class _NoBar:
-    def update(self, n: int) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
 def _bar(total: int, enabled: bool) -> Any:
-    if not enabled:
-        return _NoBar()
-    try:
-        from tqdm import tqdm
-    except ImportError:
-        return _NoBar()
-    return tqdm(total=total, desc="validate", unit="case", file=sys.stderr, leave=False)
+    """A :class:`~validation.progress.Progress` line (kept for :mod:`validation.audit`)."""
+    from .progress import Progress
+
+    return Progress(total, enabled=enabled, label="audit")
 
 
 __all__ = ["DEFAULT_CASES", "TOL", "CaseOutcome", "run_battery", "run_case"]
+
+
+def occt_problem() -> str | None:
+    """Why OCCT cannot be used here (None when it can): missing OCP or a broken OCP pair."""
+    from . import occt
+
+    if not occt.available():
+        return ("OpenCASCADE is not importable (the OCP module of cadquery-ocp); install it"
+                " with pip install 'splinecad[cad]' (or pip install cadquery-ocp), or run"
+                " with --without-occt to check without it")
+    try:
+        from importlib.metadata import PackageNotFoundError, version
+    except ImportError:  # pragma: no cover
+        return None
+    found = {}
+    for dist in ("cadquery-ocp", "cadquery-ocp-novtk"):
+        try:
+            found[dist] = version(dist)
+        except PackageNotFoundError:
+            pass
+    if len(set(found.values())) > 1:
+        pins = " ".join(f"'{d}=={max(found.values())}'" for d in found)
+        return (f"cadquery-ocp {found['cadquery-ocp']} and cadquery-ocp-novtk"
+                f" {found['cadquery-ocp-novtk']} share the OCP/ folder and must be the same"
+                f" version: pip install {pins}")
+    return None
 
 
 def validate_battery(*, seed: int = 0, cases_per_category: int = DEFAULT_CASES,
                      categories: list[str] | None = None, jobs: int = 1,
                      report_dir: str | os.PathLike[str] = "validation-report",
                      progress: bool = True, pictures: bool = True,
-                     out: Any = None) -> int:
-    """Run the battery, print the summary table, write the report; the exit code.
+                     out: Any = None, without_occt: bool = False,
+                     width: int | None = None) -> int:
+    """Run the battery, print the summary, write the report; the exit code.
 
     0 when every check passed (OCCT discrepancies and skips do not fail), 1
     otherwise.  An unwritable report folder raises
-    :class:`~splinecad.errors.ReportError` before any case is run.
+    :class:`~splinecad.errors.ReportError` before any case is run.  The
+    report is written into a staging folder next to ``report_dir`` and
+    renamed into place at the end, so an interrupted run leaves no partial
+    report (and an older report stays as it was).
     """
-    from . import occt, report
+    from . import console, occt, report
     from .cases import parse_categories
 
     stream = out if out is not None else sys.stdout
-    folder = report.prepare_report_dir(report_dir)
-    cats = parse_categories(categories)
-    t0 = time.perf_counter()
-    outcomes = run_battery(cats, cases_per_category, seed, jobs=jobs, progress=progress)
-    elapsed = time.perf_counter() - t0
-    cases = [o.to_dict() for o in outcomes]
-    checks = list(CHECKS)
-    summary = report.summarize(cases, checks)
-    found = report.findings(cases)
-    n_results = sum(len(c["checks"]) for c in cases)
-    failed = len(found["failures"])
-    passed = failed == 0
-    headline = (f"{len(cases)} cases in {len(cats)} categories, {n_results} check results:"
-                f" {failed} failed, {len(found['occt_discrepancies'])} OCCT discrepancies,"
-                f" {len(found['skipped'])} skipped; battery {elapsed:.1f} s with {jobs} job(s),"
-                f" seed {seed}")
-    payload: dict[str, Any] = {
-        "schema": report.SCHEMA_VERSION, "kind": "battery", "seed": seed,
-        "cases_per_category": cases_per_category, "categories": cats, "checks": checks,
-        "tolerance": TOL, "jobs": jobs, "seconds": round(elapsed, 3), "passed": passed,
-        "headline": headline, "summary": summary, **found, "cases": cases,
-        "occ_gaps": occt.missing_from_occ(),
-    }
-    problems: list[str] = []
-    pics: list[tuple[str, bytes]] = []
-    if pictures:
-        pics, problems = report.make_pictures(cases, seed, checks, TOL)
-    payload["picture_problems"] = problems
-    report.write_json(folder, payload)
-    report.write_html(folder, payload, pics)
-    print(report.format_table(summary, checks), file=stream)
-    for item in found["failures"][:20]:
-        print(f"FAIL {item['case']} [{item['check']}] {item['text']}", file=stream)
-    if len(found["failures"]) > 20:
-        print(f"... {len(found['failures']) - 20} more failures in results.json", file=stream)
-    print(headline, file=stream)
-    print(f"report: {folder / 'report.html'}", file=stream)
+    staging = report.staging_dir(report_dir)
+    try:
+        cats = parse_categories(categories)
+        t0 = time.perf_counter()
+        outcomes = run_battery(cats, cases_per_category, seed, jobs=jobs, progress=progress,
+                               no_occt=without_occt)
+        elapsed = time.perf_counter() - t0
+        cases = [o.to_dict() for o in outcomes]
+        checks = list(CHECKS)
+        summary = report.summarize(cases, checks)
+        found = report.findings(cases)
+        n_results = sum(len(c["checks"]) for c in cases)
+        failed = len(found["failures"])
+        passed = failed == 0
+        headline = (f"{len(cases)} cases in {len(cats)} categories, {n_results} check results:"
+                    f" {failed} failed, {len(found['occt_discrepancies'])} OCCT discrepancies,"
+                    f" {len(found['skipped'])} skipped; battery {elapsed:.1f} s with {jobs}"
+                    f" job(s), seed {seed}")
+        payload: dict[str, Any] = {
+            "schema": report.SCHEMA_VERSION, "kind": "battery", "seed": seed,
+            "cases_per_category": cases_per_category, "categories": cats, "checks": checks,
+            "tolerance": TOL, "jobs": jobs, "seconds": round(elapsed, 3), "passed": passed,
+            "headline": headline, "summary": summary, **found, "cases": cases,
+            "occ_gaps": occt.missing_from_occ(), "without_occt": bool(without_occt),
+        }
+        payload["discrepancy_kinds"] = report.discrepancy_section(cases, seed, staging)
+        problems: list[str] = []
+        pics: list[dict[str, Any]] = []
+        if pictures:
+            pics, problems = report.make_pictures(cases, seed, checks, TOL, payload)
+        payload["picture_problems"] = problems
+        report.write_json(staging, payload)
+        report.write_html(staging, payload, pics)
+        folder = report.publish(staging, report_dir)
+    except BaseException:
+        report.discard(staging)
+        raise
+    console.print_summary(payload, folder, stream=stream, width=width)
     return 0 if passed else 1

@@ -1,0 +1,233 @@
+"""What a person sees of `splinecad validate`: a verdict that fits 100 columns, progress only
+on a terminal, a clean Ctrl-C, --version, plain help, OCCT required unless --without-occt."""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from splinecad.cli import EXIT_INTERRUPTED, main
+from validation import console, occt, runner
+from validation.progress import Progress
+
+ROOT = Path(__file__).resolve().parents[1]
+SMALL = ["--cases", "1", "--jobs", "1", "--no-pictures", "--no-progress"]
+
+
+def test_version(capsys: pytest.CaptureFixture[str]) -> None:
+    import splinecad
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.strip() == f"splinecad {splinecad.__version__}"
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["validate", "--help"]])
+def test_help_is_plain_text(argv: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        main(argv)
+    text = capsys.readouterr().out
+    assert "splinecad" in text
+    for markup in ("``", ":func:", ":mod:", ":class:", ">>>"):
+        assert markup not in text, markup
+    if "validate" in argv:
+        for option in ("--progress", "--no-progress", "--without-occt", "--category"):
+            assert option in text
+
+
+def test_verdict_fits_100_columns_with_a_legend(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.setenv("COLUMNS", "100")
+    code = main(["validate", *SMALL, "--report", str(tmp_path / "r")])
+    text = capsys.readouterr().out
+    assert code == 0
+    lines = text.splitlines()
+    fixed = [line for line in lines if str(tmp_path) not in line]  # paths are never cut
+    assert max(len(line) for line in fixed) <= 100, max(fixed, key=len)
+    assert any(line.startswith("Legend: a cell is the worst relative figure") for line in lines)
+    assert any(line.startswith("Columns: ") and "rand eval-random" in line for line in lines)
+    assert lines[0].split()[0] == "category" and len(lines[0].split()) == 16  # every check
+    assert any(line.startswith("PASS: every check result is within tolerance") for line in lines)
+    assert lines[-1] == f"report: {tmp_path / 'r'}/report.html"
+
+
+@pytest.mark.parametrize("width", [60, 80, 100, 160, 240])
+def test_table_layout_fits_any_width(width: int) -> None:
+    checks = list(console.SHORT)
+    cell = {"status": "pass", "worst": 3e-16, "pass": 1, "fail": 0, "error": 0, "n/a": 0,
+            "skip": 0, "occt_discrepancies": 0}
+    summary = {cat: {c: dict(cell) for c in checks} for cat in ("bezier", "c2-not-a-knot")}
+    summary["bezier"]["convex-hull"] = {**cell, "status": "fail", "fail": 1, "worst": 0.2}
+    table = console.format_table(summary, checks, width=width)
+    assert max(len(line) for line in table.splitlines()) <= width
+    assert "FAIL" in table
+    text = console.legend(summary, checks, 1e-12, width)
+    assert max(len(line) for line in text.splitlines()) <= width
+
+
+def test_short_names_are_unique_for_new_checks() -> None:
+    names = console.short_names(list(console.SHORT) + ["toolkit-sweep", "toolkit-loft",
+                                                       "toolkit-split", "step-roundtrip2"])
+    assert len(set(names.values())) == len(names)
+    assert all(len(v) <= 4 for v in names.values())
+
+
+# -- progress ---------------------------------------------------------------------------
+class _TTY(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_progress_draws_nothing_into_a_pipe_or_file() -> None:
+    pipe = io.StringIO()
+    bar = Progress(5, stream=pipe)
+    for _ in range(5):
+        bar.update()
+    bar.close()
+    assert pipe.getvalue() == ""
+
+
+def test_progress_on_a_terminal_with_eta_only_after_warmup() -> None:
+    tty = _TTY()
+    bar = Progress(10, jobs=2, stream=tty)  # warm-up: 2 cases per worker
+    for _ in range(4):
+        bar.update()
+        bar._last = 0.0  # draw every frame
+        assert bar.eta() is None
+    assert "\r" in tty.getvalue() and "warming up" in tty.getvalue() and "ETA" not in tty.getvalue()
+    time.sleep(0.01)
+    bar.update()
+    bar._last = 0.0
+    bar.update()
+    assert bar.eta() is not None and bar.eta() > 0  # type: ignore[operator]
+    assert "ETA" in tty.getvalue().split("\r")[-1]
+    assert all(len(frame) <= 100 for frame in tty.getvalue().split("\r"))
+    bar.close()
+
+
+def test_cli_progress_flags(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                            monkeypatch: pytest.MonkeyPatch) -> None:
+    seen = []
+    real = runner.run_battery
+
+    def spy(*args, **kwargs):  # type: ignore[no-untyped-def]
+        seen.append(kwargs["progress"])
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(runner, "run_battery", spy)
+    base = ["validate", "--cases", "1", "--category", "bezier", "--jobs", "1", "--no-pictures"]
+    main([*base, "--report", str(tmp_path / "a")])  # stderr is not a terminal under pytest
+    main([*base, "--progress", "--report", str(tmp_path / "b")])
+    main([*base, "--no-progress", "--report", str(tmp_path / "c")])
+    assert seen == [False, True, False]
+    assert "\r" not in capsys.readouterr().err  # --progress into a non-terminal: no frames
+
+
+# -- Ctrl-C -----------------------------------------------------------------------------
+def test_ctrl_c_is_one_line_exit_130_and_no_report(tmp_path: Path,
+                                                  monkeypatch: pytest.MonkeyPatch,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    report = tmp_path / "report"
+    assert main(["validate", *SMALL, "--category", "bezier", "--report", str(report)]) == 0
+    before = (report / "results.json").read_text()
+    calls = []
+    real = runner.run_case
+
+    def interrupted(*args, **kwargs):  # type: ignore[no-untyped-def]
+        calls.append(args)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(runner, "run_case", interrupted)
+    capsys.readouterr()
+    code = main(["validate", *SMALL, "--category", "bezier,periodic", "--report", str(report)])
+    assert code == EXIT_INTERRUPTED
+    err = capsys.readouterr().err
+    assert err.strip().splitlines() == ["splinecad validate: interrupted; no report written"]
+    assert (report / "results.json").read_text() == before  # the old report is untouched
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]  # no staging folder left
+    fresh = tmp_path / "fresh"
+    monkeypatch.setattr(runner, "run_case", interrupted)
+    calls.clear()
+    assert main(["validate", *SMALL, "--category", "bezier,periodic",
+                 "--report", str(fresh)]) == EXIT_INTERRUPTED
+    assert not fresh.exists()
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_ctrl_c_with_worker_processes(tmp_path: Path) -> None:
+    """SIGINT to the whole process group, as a terminal's Ctrl-C: one line, exit 130, no
+    traceback, no report, and every worker process gone."""
+    psutil = pytest.importorskip("psutil")
+    report = tmp_path / "report"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "splinecad.cli", "validate", "--cases", "30", "--jobs", "2",
+         "--no-pictures", "--report", str(report)],
+        cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        start_new_session=True)
+    parent = psutil.Process(proc.pid)
+    deadline = time.monotonic() + 120
+    workers: list = []  # type: ignore[type-arg]
+    while time.monotonic() < deadline and len(workers) < 2:
+        time.sleep(0.5)
+        workers = [c for c in parent.children(recursive=True)
+                   if "spawn_main" in " ".join(c.cmdline())]
+    assert len(workers) == 2, "the worker processes did not start"
+    time.sleep(3.0)  # let them work
+    os.killpg(proc.pid, signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == EXIT_INTERRUPTED, err
+    assert "Traceback" not in err
+    assert err.strip().splitlines() == ["splinecad validate: interrupted; no report written"]
+    assert not report.exists()
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".report")]
+    psutil.wait_procs(workers, timeout=10)
+    assert not [w for w in workers if w.is_running() and w.status() != psutil.STATUS_ZOMBIE]
+
+
+# -- OCCT required ----------------------------------------------------------------------
+def test_missing_occt_is_exit_2_saying_what_to_install(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.setattr(occt, "available", lambda: False)
+    code = main(["validate", *SMALL, "--report", str(tmp_path / "r")])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "pip install 'splinecad[cad]'" in err and "--without-occt" in err
+    assert not (tmp_path / "r").exists()
+
+
+def test_without_occt_runs_and_says_so(tmp_path: Path,
+                                       capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["validate", *SMALL, "--category", "bezier", "--without-occt",
+                 "--report", str(tmp_path / "r")])
+    assert code == 0
+    text = capsys.readouterr().out
+    assert "Without OCCT (--without-occt)" in text
+    data = json.loads((tmp_path / "r" / "results.json").read_text())
+    status = {r["check"]: r["status"] for r in data["cases"][0]["checks"]}
+    assert status["eval-random"] == "n/a" and status["step-roundtrip"] == "skip"
+    assert status["eval-scipy"] == "pass" and data["without_occt"] is True
+    assert occt.available()  # the switch does not outlive the run
+
+
+def test_mismatched_ocp_wheels_are_named(monkeypatch: pytest.MonkeyPatch) -> None:
+    import importlib.metadata as md
+
+    versions = {"cadquery-ocp": "7.9.3.1.1", "cadquery-ocp-novtk": "7.8.1.1"}
+    monkeypatch.setattr(occt, "available", lambda: True)
+    monkeypatch.setattr(md, "version", lambda name: versions[name])
+    problem = runner.occt_problem()
+    assert problem is not None and "7.9.3.1.1" in problem and "7.8.1.1" in problem
+    assert "must be the same version" in problem
