@@ -171,8 +171,9 @@ def test_summary_and_table() -> None:
          "occt_discrepancy": "x"}]}]
     summary = report.summarize(outcome, ["c1", "c2"])
     assert summary["a"]["c1"]["status"] == "pass" and summary["a"]["c2"]["status"] == "fail"
-    table = report.format_table(summary, ["c1", "c2"])
-    assert "ok 1e-15" in table and "FAIL 1e-03*" in table
+    table = report.format_table(summary, ["c1", "c2"], width=100)
+    assert "ok 1e-15" in table and "FAIL 1e-03" in table
+    assert "*" not in table  # OCCT discrepancies have their own section, not a mark
 
 
 def test_prepare_report_dir(tmp_path) -> None:  # type: ignore[no-untyped-def]

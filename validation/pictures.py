@@ -142,6 +142,9 @@ def _category_picture(case: Any) -> bytes:
 
     fig, (left, right) = _fig()
     c = case.curve
+    if c.dim == 3:  # a 3-D curve on 3-D axes, not its (x, y) shadow
+        left.remove()
+        left = fig.add_subplot(1, 2, 1, projection="3d")
     plot_curve(c, ax=left, title=f"{case.category}/{case.index}: {case.description}"[:90],
                hulls=True)
     plot_basis(c.knots, c.degree, ax=right, title=f"basis functions, degree {c.degree}")

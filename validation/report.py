@@ -179,6 +179,23 @@ pre{font-size:11px;white-space:pre-wrap;background:#f6f6f6;padding:6px}
 """
 
 
+#: Records where the 3-D view and the pictures landed (``body[data-layout]``, CSS pixels),
+#: for tools that check a rendered report (tests/test_report_browser.py).
+_LAYOUT_JS = """
+window.addEventListener('load', function(){
+  var boxes = [];
+  document.querySelectorAll('canvas, img.picture').forEach(function(e){
+    var r = e.getBoundingClientRect();
+    boxes.push({kind: e.tagName.toLowerCase(), x: r.left + window.scrollX,
+                y: r.top + window.scrollY, w: r.width, h: r.height,
+                ok: e.tagName === 'IMG' ? e.complete && e.naturalWidth > 0 : true});
+  });
+  document.body.dataset.layout = JSON.stringify({height:
+    document.documentElement.scrollHeight, boxes: boxes});
+});
+"""
+
+
 def discrepancy_section(cases: list[dict[str, Any]], seed: int, folder: Path
                         ) -> list[dict[str, Any]]:
     """OCCT discrepancies grouped by kind, worst first, with a reproducer script per kind
@@ -295,7 +312,7 @@ def write_html(folder: Path, payload: dict[str, Any], pictures: list[dict[str, A
         parts.append("<h2>Pictures not drawn</h2><pre>"
                      + esc("\n".join(payload["picture_problems"])) + "</pre>")
     parts.append(f"<p><small>generated {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}"
-                 "</small></p></body></html>")
+                 f"</small></p><script>{_LAYOUT_JS}</script></body></html>")
     path = folder / "report.html"
     try:
         path.write_text("".join(parts))
