@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 JOBS ?= 2
 
-.PHONY: venv test validate lint typecheck bench clean
+.PHONY: venv test validate lint typecheck bench fuzz clean
 
 $(STAMP): pyproject.toml constraints.txt
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -29,6 +29,11 @@ validate: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py
+
+# the fuzz suite (validation/fuzz): 100000 inputs on $(JOBS) workers, report in fuzz-report/
+FUZZ_ARGS ?= --inputs 100000 --jobs $(JOBS) --out fuzz-report
+fuzz: $(STAMP)
+	$(BIN)/python -m validation.fuzz $(FUZZ_ARGS)
 
 clean:
 	rm -rf $(VENV) .pytest_cache .mypy_cache .hypothesis
