@@ -25,8 +25,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--generator", action="append", choices=sorted(FAMILY_OF),
                     help="only these input generators (repeatable)")
     ap.add_argument("--batch", type=int, default=40, help="inputs per worker batch (40)")
-    ap.add_argument("--input-limit", type=float, default=60.0,
-                    help="seconds before an input counts as a hang (60)")
+    ap.add_argument("--input-limit", type=float, default=20.0,
+                    help="seconds before an input counts as a hang (20)")
     ap.add_argument("--batch-limit", type=float, default=900.0,
                     help="seconds before a batch counts as a hang (900)")
     ap.add_argument("--strict", action="store_true",

@@ -8,8 +8,9 @@ algorithm, and for NURBS from the homogeneous curve and the quotient rule
 a backward-stable float64 algorithm may make on it, from the *magnitudes* that
 algorithm must combine (never from a tuned tolerance):
 
-* order 0: the active control points (for NURBS: about the span's centre,
-  plus the centre itself);
+* order 0: the active control points (for NURBS: the homogeneous points
+  about the span's centre, divided by the weight at u, plus the active
+  control points themselves, which any choice of origin must round);
 * order k >= 1: the exact k-th differenced control points of the span, and
   the (j < k)-th ones carried up by the exact differencing factors
   ``(p - l + 1) / (u_{i+p+1} - u_{i+l})``: a rounding of the j-th
@@ -79,7 +80,7 @@ def _de_boor(kn: list[Any], pts: list[list[Any]], q: int, s: int, u: Any) -> lis
             i = j + s - q
             den = kn[i + q - r + 1] - kn[i]
             al = (u - kn[i]) / den if den else MPF(0)
-            d[j] = [(1 - al) * x + al * y for x, y in zip(d[j - 1], d[j])]
+            d[j] = [x + al * (y - x) for x, y in zip(d[j - 1], d[j])]
     return d[q]
 
 
@@ -160,6 +161,7 @@ def reference(curve: BSplineCurve, u: Any, n: int, side: str = "right") -> Refer
     lo = [min(MPF(float(v)) for v in ctrl[:, c]) for c in range(dim)]
     hi = [max(MPF(float(v)) for v in ctrl[:, c]) for c in range(dim)]
     origin = [(a + b) / 2 for a, b in zip(lo, hi)]
+    pmax = [max(abs(a), abs(b)) for a, b in zip(lo, hi)]
     hom = [[wi * (MPF(float(x)) - o) for x, o in zip(row, origin)] + [wi]
            for row, wi in zip(ctrl, ws)]
     hv, hm, ha = _derivative_levels(kn, hom, p, s, uu, n, level0=True)
@@ -179,7 +181,7 @@ def reference(curve: BSplineCurve, u: Any, n: int, side: str = "right") -> Refer
                 mag += comb(k, i) * (abs(wd[i]) + wm[i]) * (abs(vals[k - i][c]) + bnds[k - i][c]
                                                            / gamma)
             v.append(acc / w0)
-            b.append(gamma * (mag / w0 + (abs(origin[c]) if k == 0 else 0))
+            b.append(gamma * (mag / w0 + (pmax[c] if k == 0 else 0))
                      + gamma / EPS * TINY_SUB * max(MPF(1), ha[k]) * max(MPF(1), 1 / w0))
         vals.append(v)
         bnds.append(b)

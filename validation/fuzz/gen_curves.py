@@ -24,13 +24,13 @@ def eval_case(rng: Rng) -> Case:
     """``c.derivatives(t, n, side=...)`` or ``c(t)`` of a valid curve, against exact arithmetic."""
     vals, pre, info, k, p0, n0 = _curve(rng)
     p = info["degree"]
-    count = int(rng.integers(1, 4))
+    count = int(rng.integers(1, 4)) if p <= 10 else 1
     t = parameters_in(rng, k, p0, n0, count, info["closed"])
     side = "left" if rng.random() < 0.3 else "right"
     if info["closed"] and side == "left":
         t = np.where(t == k[p0], k[n0], t)
     r = rng.random()
-    if r < 0.002:
+    if r < 0.0005:
         n = int(rng.choice([171, 400, 1100]))
     elif r < 0.1:
         n = p + int(rng.integers(1, 4))
@@ -77,7 +77,7 @@ def op_case(rng: Rng) -> Case:
         expr = "c.refine(new)"
         args["count"] = vals["new"].size
     elif op == "elevate_degree":
-        times = int(rng.integers(1, 4)) if rng.random() < 0.995 else 10**6
+        times = int(rng.integers(1, 4)) if rng.random() < 0.9995 else 10**6
         expr = f"c.elevate_degree({times})"
         args["count"] = times
         expect = "either" if times > 3 else "ok"

@@ -136,8 +136,8 @@ def knots_case(rng: Rng) -> Case:
             dom = (a, a + abs(a) * float(10.0 ** rng.uniform(-17, 2)))
             if not dom[1] > dom[0] or not np.isfinite(dom[1]):
                 dom = (a, float(np.nextafter(a, np.inf)))
-        return Case("families", f"knots.{op}", {"dom": dom}, [], f"knots.{op}({n}, {p}, dom)", "either",
-                    "knots", {"op": op, "n": n, "p": p})
+        return Case("families", f"knots.{op}", {"dom": dom}, [], f"knots.{op}({n}, {p}, dom)",
+                    "either", "knots", {"op": op, "n": n, "p": p})
     k, _ = open_knots(rng, p, p + 1 + int(rng.integers(0, 8)))
     n = k.size - p - 1
     vals: dict[str, Any] = {"K": k}

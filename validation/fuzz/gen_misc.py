@@ -18,7 +18,7 @@ def occ_case(rng: Rng) -> Case:
     op = str(rng.choice(["roundtrip", "roundtrip", "insert", "increase", "edge"]))
     args: dict[str, Any] = {"op": op, "info": info}
     if op == "roundtrip":
-        expr = "occ.from_occ(occ.to_occ(c))"
+        expr = f"occ.from_occ(occ.to_occ(c), dim={vals['P'].shape[1]})"
         fn = "occ.to_occ/from_occ"
     elif op == "insert":
         if info["closed"]:

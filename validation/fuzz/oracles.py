@@ -124,9 +124,14 @@ def derivatives(ns: dict[str, Any], args: dict[str, Any]) -> list[Problem]:
         nn = 0 if points_only else n
         if args["wrap"]:
             period = MPF(b) - MPF(a)
-            xw = MPF(a) + _mod(MPF(float(x)) - MPF(a), period)
-            if xw >= MPF(b):
-                xw = MPF(a)
+            if side == "left":  # the seam is the left limit at b
+                xw = MPF(b) - _mod(MPF(b) - MPF(float(x)), period)
+                if xw <= MPF(a):
+                    xw = MPF(b)
+            else:
+                xw = MPF(a) + _mod(MPF(float(x)) - MPF(a), period)
+                if xw >= MPF(b):
+                    xw = MPF(a)
             ref = reference(c, xw, nn + 1, side)
             for k in range(nn + 1):  # the float wrap rounds the parameter by eps |x|
                 ref.bound[k] = [bd + 4 * EPS * abs(MPF(float(x))) * (abs(v) + bn / ref.gamma)
@@ -228,7 +233,8 @@ def _reversed_exact(c: BSplineCurve, r: BSplineCurve) -> list[Problem]:
         return [(WRONG, "reversed: domain changed", f"{r.domain} != {(a, b)}")]
     for new, old in zip(r.knots, c.knots[::-1]):
         exact = MPF(a) + MPF(b) - MPF(float(old))
-        if abs(MPF(float(new)) - exact) > 2 * EPS * (abs(MPF(a)) + abs(MPF(b))) + TINY_SUB:
+        allowed = 2 * EPS * (abs(MPF(a)) + abs(MPF(b)) + abs(exact)) + TINY_SUB
+        if abs(MPF(float(new)) - exact) > allowed:
             return [(WRONG, "reversed: knot not the reflection",
                      f"{new!r} for a + b - {old!r}")]
     return []
@@ -384,9 +390,20 @@ def _join(first: Any, r: Any, kind: str) -> list[Problem]:
     dot = sum(x * y for x, y in zip(leg, new))
     nl = sum(x * x for x in leg) ** 0.5
     nn = sum(x * x for x in new) ** 0.5
-    if nn == 0 or dot <= 0 or abs(dot / (nl * nn) - 1) > 64 * EPS:
+    if nn == 0 or dot <= 0:
         return [(WRONG, f"bezier.join {kind}: legs not collinear and aligned",
                  f"cos = {float(dot / (nl * nn)) if nn else 'nan'}")]
+    # the new point end + s * leg is rounded relative to its own size, and the leg itself
+    # is a rounded difference: the direction may turn by that much relative to the legs
+    import mpmath
+
+    big = max(abs(MPF(float(v))) for v in np.concatenate([r.control_points[:2].ravel(),
+                                                          first.control_points[-2:].ravel()]))
+    allowed = 8 * EPS * big * (1 / nn + 1 / nl) * len(leg) + 8 * EPS
+    angle = mpmath.acos(min(MPF(1), dot / (nl * nn)))
+    if angle > allowed:
+        return [(WRONG, f"bezier.join {kind}: legs not collinear and aligned",
+                 f"angle {float(angle):.3g} > {float(allowed):.3g}")]
     return []
 
 

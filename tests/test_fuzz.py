@@ -1,0 +1,197 @@
+"""The fuzz suite (validation/fuzz): its referee, its runner, and a short slice of it (CI).
+
+The slice runs a few hundred generated inputs of every family in one worker
+process.  A finding fails the test unless it is one of the open items of
+issue 10 / issue 9 listed in ``KNOWN_OPEN`` (kind, function, signature
+prefix, the item it waits for); those make their kind's test xfail with the
+item named, so nothing is excluded silently.  Once the fixes land on main,
+the entries stop matching and the kinds pass.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from splinecad import BSplineCurve, knots
+from validation.fuzz import run
+from validation.fuzz.cases import Case
+from validation.fuzz.exact import EPS, compare, reference
+from validation.fuzz.generators import generate
+from validation.fuzz.oracles import derivatives as derivatives_oracle
+from validation.fuzz.report import deduplicate
+from validation.fuzz.worker import FAILURE_KINDS, base_namespace, run_case, run_isolated
+
+SLICE_SEED = 20261215
+SLICE_INPUTS = 300
+
+_ITEM_ESC = ("issue 10, escaped exceptions and accepted bad input (bad arguments must raise"
+             " SplineError)")
+_ITEM_EVAL = ("issue 10, valid curves / wrong numbers (evaluation core: Horner accuracy, NaN"
+              " above the degree and for overflowing derivatives, rational overflow, MIN_GAP"
+              " spans)")
+_ITEM_OPS = "issue 10, operations that return invalid curves (or change the geometry)"
+_ITEM_FAM = "issue 10, families (subnormal parameters, overflowing chords, NaN joins)"
+_ITEM_SIZE = "issue 10, size / scales computed without overflow or underflow"
+_ITEM_KNOTS = "issue 10, knot helpers accept domains too narrow for their knots"
+_ITEM_HASH = "issue 10, == and hash disagree on -0.0 and 0.0"
+_ITEM_CONT = "issue 10, continuity_at at extreme scales (size overflow, NaN jumps)"
+_ITEM_STEP = "issue 9, STEP reading (mutated text crashes OCCT, short domains lost)"
+_ITEM_RACE = "issue 10, thread race (first evaluation from several threads: KeyError 'bpidx')"
+
+#: (kind, function prefix, signature prefix, the open item it waits for)
+KNOWN_OPEN: list[tuple[str, str, str, str]] = [
+    ("escaped-exception", "", "builtins.", _ITEM_ESC),
+    ("escaped-exception", "interpolate_cubic", "numpy.linalg.LinAlgError", _ITEM_FAM),
+    ("escaped-exception", "BSplineCurve.__call__ (threads)", "", _ITEM_RACE),
+    ("accepted-bad-input", "", "", _ITEM_ESC),
+    ("wrong-result", "BSplineCurve.__hash__", "", _ITEM_HASH),
+    ("wrong-result", "BSplineCurve.size", "", _ITEM_SIZE),
+    ("nonfinite", "BSplineCurve.size", "", _ITEM_SIZE),
+    ("wrong-result", "BSplineCurve.derivatives", "", _ITEM_EVAL),
+    ("wrong-result", "BSplineCurve.__call__", "", _ITEM_EVAL),
+    ("nonfinite", "BSplineCurve.derivatives", "", _ITEM_EVAL),
+    ("nonfinite", "BSplineCurve.__call__", "", _ITEM_EVAL),
+    ("nonfinite", "basis.", "", _ITEM_EVAL),
+    ("wrong-result", "BezierCurve.", "", _ITEM_EVAL),
+    ("nonfinite", "BezierCurve.", "", _ITEM_OPS),
+    *[(kind, f"BSplineCurve.{op}", "", _ITEM_OPS)
+      for kind in ("wrong-result", "nonfinite")
+      for op in ("split", "refine", "insert_knot", "clamped", "bezier_segments", "reversed",
+                 "derivative_curve", "elevate_degree", "transformed")],
+    ("hang", "BSplineCurve.elevate_degree", "", _ITEM_OPS),
+    *[(kind, fn, "", _ITEM_FAM) for kind in ("wrong-result", "nonfinite")
+      for fn in ("hermite_spline", "interpolate_cubic", "cardinal_spline", "bezier.join")],
+    ("wrong-result", "knots.", "", _ITEM_KNOTS),
+    ("wrong-result", "continuity_at", "", _ITEM_CONT),
+    ("wrong-result", "step.", "", _ITEM_STEP),
+    ("crash", "step.read_step", "", _ITEM_STEP),
+]
+
+
+def known_item(f: dict) -> str | None:
+    """The open item a finding waits for, or None for a new finding."""
+    for kind, fn, sig, item in KNOWN_OPEN:
+        if f["kind"] == kind and f["function"].startswith(fn) and f["signature"].startswith(sig):
+            return item
+    return None
+
+
+@pytest.fixture(scope="module")
+def fuzz_slice():
+    return run(SLICE_INPUTS, seed=SLICE_SEED, jobs=1, input_limit=30.0)
+
+
+@pytest.mark.parametrize("kind", FAILURE_KINDS)
+def test_slice_finds_nothing_new(fuzz_slice, kind: str) -> None:
+    found = [f for f in fuzz_slice.findings if f["kind"] == kind]
+    new = [g for g in deduplicate([f for f in found if known_item(f) is None])]
+    assert not new, "new fuzz findings:\n" + "\n\n".join(
+        f"[{g['kind']}] {g['function']}: {g['signature']} ({g['detail']})\n{g['code']}"
+        for g in new[:5])
+    items = sorted({known_item(f) or "" for f in found})
+    if items:
+        pytest.xfail(f"{len(found)} {kind} finding(s) waiting for: " + "; ".join(items))
+
+
+def test_slice_runs_every_family(fuzz_slice) -> None:
+    assert fuzz_slice.inputs == SLICE_INPUTS
+    assert {"eval", "ops", "families", "bad-args", "occ", "step-mutation"} <= set(
+        fuzz_slice.outcomes)
+    passed = sum(o.get("passed", 0) for o in fuzz_slice.outcomes.values())
+    rejected = fuzz_slice.outcomes["bad-args"].get("rejected", 0)
+    assert passed > SLICE_INPUTS // 3 and rejected > 0
+
+
+# -- the referee ------------------------------------------------------------------------
+def test_reference_is_exact_on_a_known_cubic() -> None:
+    c = BSplineCurve([[0.0], [1.0], [3.0], [2.0]], knots.clamped_uniform(4, 3), 3)
+    ref = reference(c, 0.5, 4)
+    # the Bezier cubic at 1/2 and its derivatives, by hand
+    assert [float(v[0]) for v in ref.value] == [1.75, 3.0, -6.0, -24.0, 0.0]
+    assert all(float(b[0]) < 1e-13 * (1 + abs(float(v[0]))) for b, v in zip(ref.bound, ref.value))
+
+
+def test_compare_flags_errors_beyond_the_bound_and_only_those() -> None:
+    rng = np.random.default_rng(0)
+    p = 4
+    pts = rng.uniform(-1, 1, (9, 2))
+    c = BSplineCurve(pts + 1e6, knots.clamped_uniform(9, p), p)
+    d = c.derivatives(0.37, 3)
+    ref = reference(c, 0.37, 3)
+    assert compare(d, ref)[0] is None
+    worse = d.copy()
+    worse[2, 1] += 1e3 * float(ref.bound[2][1]) + 1e-9 * abs(worse[2, 1])
+    assert compare(worse, ref)[0] == "wrong"
+    worse = d.copy()
+    worse[1, 0] = math.nan
+    assert compare(worse, ref)[0] == "nonfinite"
+    # a derivative's bound follows the differenced control points, not the curve's
+    # distance to the origin (the points' own rounding enters D0 only)
+    near = reference(BSplineCurve(pts, c.knots, p), 0.37, 3)
+    assert float(ref.bound[0][0]) > 1e5 * float(near.bound[0][0])
+    for k in (1, 2, 3):
+        assert 0.5 < float(ref.bound[k][0] / near.bound[k][0]) < 2.0
+        assert float(ref.bound[k][0]) < 1e3 * EPS * float(abs(ref.value[k][0]) + 1)
+
+
+def test_oracle_reports_a_wrong_derivative() -> None:
+    c = BSplineCurve([[0.0, 0.0], [1.0, 2.0], [3.0, 2.0], [4.0, 0.0]],
+                     knots.clamped_uniform(4, 3), 3)
+    t = np.array([0.25, 0.5])
+    good = c.derivatives(t, 2)
+    ns = {"c": c, "t": t, "result": good, "_expr": "c.derivatives(t, 2)"}
+    args = {"n": 2, "side": "right", "wrap": False}
+    assert derivatives_oracle(ns, args) == []
+    bad = good.copy()
+    bad[1, 2, 1] += 1e-10 * np.abs(good).max()
+    problems = derivatives_oracle(dict(ns, result=bad), args)
+    assert problems and problems[0][0] == "wrong-result" and problems[0][1].startswith("D2")
+
+
+# -- cases, reproducers and isolation -----------------------------------------------------
+def test_inputs_are_reproducible_and_reproducers_run() -> None:
+    base = base_namespace()
+    for index in range(40):
+        a, b = generate(7, index), generate(7, index)
+        assert a.code() == b.code()
+        if a.isolate or a.family in ("step", "occ", "threads"):
+            continue
+        ns: dict = {}
+        try:
+            exec(compile(a.code().replace("print(result)", ""), "<repro>", "exec"), ns)
+        except Exception as exc:  # a reproducer may raise: then run_case reports the same
+            outcome, found = run_case(a, base)
+            assert outcome in ("rejected", "refused", "failed"), (exc, a.code())
+
+
+def test_bad_input_outcomes_are_classified() -> None:
+    base = base_namespace()
+    refused = Case("bad-args", "knots.clamped_uniform", {}, [],
+                   "knots.clamped_uniform(2, 3)", "error", argname=("n_control",))
+    assert run_case(refused, base) == ("rejected", [])
+    escaped = Case("bad-args", "int", {}, [], "int('x')", "error")
+    outcome, found = run_case(escaped, base)
+    assert outcome == "failed" and found[0]["kind"] == "escaped-exception"
+    accepted = Case("bad-args", "abs", {}, [], "abs(-1)", "error")
+    assert run_case(accepted, base)[1][0]["kind"] == "accepted-bad-input"
+
+
+def test_isolated_crash_and_hang_are_caught() -> None:
+    base = base_namespace()
+    crash = Case("selftest", "os.abort", {}, ["import os"], "os.abort()", "ok", isolate=True)
+    outcome, found = run_isolated(crash, base, 20.0)
+    assert found[0]["kind"] == "crash" and "SIGABRT" in found[0]["signature"]
+    hang = Case("selftest", "time.sleep", {}, ["import time"], "time.sleep(60)", "ok",
+                isolate=True)
+    outcome, found = run_isolated(hang, base, 1.0)
+    assert found[0]["kind"] == "hang"
+
+
+def test_runner_survives_a_dying_worker_and_a_hang() -> None:
+    res = run(2, seed=1, jobs=1, only=["selftest_crash"], input_limit=10.0)
+    assert [f["kind"] for f in res.findings] == ["crash", "crash"] and res.restarts == 2
+    res = run(1, seed=1, jobs=1, only=["selftest_hang"], input_limit=2.0)
+    assert [f["kind"] for f in res.findings] == ["hang"] and res.inputs == 1
