@@ -29,6 +29,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="seconds before an input counts as a hang (20)")
     ap.add_argument("--batch-limit", type=float, default=900.0,
                     help="seconds before a batch counts as a hang (900)")
+    ap.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                    help="a progress line every 10 s on stderr (default: only on a terminal)")
     ap.add_argument("--strict", action="store_true",
                     help="exit 1 when any failure (not unclear-message) was found")
     return ap
@@ -39,9 +41,10 @@ def main(argv: list[str] | None = None) -> int:
     seed = args.seed if args.seed is not None else int(time.time()) % 1_000_000
     print(f"splinecad fuzz: {args.inputs} inputs, seed {seed}, {args.jobs} workers",
           file=sys.stderr, flush=True)
+    progress = sys.stderr.isatty() if args.progress is None else args.progress
     res = run(args.inputs, seed=seed, jobs=args.jobs, batch=args.batch,
               input_limit=args.input_limit, batch_limit=args.batch_limit,
-              only=args.generator, start=args.start, progress=sys.stderr.isatty() or True)
+              only=args.generator, start=args.start, progress=progress)
     meta = {"inputs": res.inputs, "seed": seed, "jobs": args.jobs, "wall": res.wall,
             "restarts": res.restarts, "start": args.start, "generators": args.generator,
             "command": "python -m validation.fuzz " + " ".join(argv or sys.argv[1:])}
