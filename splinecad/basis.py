@@ -32,8 +32,8 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._inputs import as_count, as_degree, as_float_array
-from .errors import DomainError, KnotVectorError
+from ._inputs import as_count, as_degree, as_float_array, as_real, check_increasing, fmt
+from .errors import DimensionError, DomainError, InputTypeError, KnotVectorError, SplineError
 from .knots import find_span
 
 __all__ = [
@@ -63,9 +63,14 @@ def cox_de_boor(knots: ArrayLike, i: int, degree: int, t: float, *,
     >>> cox_de_boor([0, 0, 0, 1, 1, 1], 2, 2, 1.0, side="left")
     1.0
     """
-    k = [float(x) for x in np.asarray(knots, dtype=float).ravel()]
-    p = int(degree)
-    x = float(t)
+    karr = as_float_array(knots, "knots", ndim=1)
+    check_increasing(karr, "knots", KnotVectorError, strict=False)
+    k = [float(x) for x in karr]
+    p = as_count(degree, "degree")
+    i = as_count(i, "i")
+    x = as_real(t, "t")
+    if side not in ("right", "left"):
+        raise SplineError(f"side must be 'right' or 'left', got {side!r}")
 
     def rec(j: int, q: int) -> float:
         if q == 0:
@@ -86,6 +91,41 @@ def cox_de_boor(knots: ArrayLike, i: int, degree: int, t: float, *,
     return rec(int(i), p)
 
 
+def _check_spans(knots: ArrayLike, degree: int, span: ArrayLike, u: ArrayLike,
+                 ) -> tuple[FloatArray, int, NDArray[np.intp], FloatArray]:
+    """Validated knots, degree, spans and parameters of the triangular schemes."""
+    k = as_float_array(knots, "knots", ndim=1)
+    check_increasing(k, "knots", KnotVectorError, strict=False)
+    p = as_degree(degree)
+    sp = np.asarray(span)
+    if sp.dtype.kind not in "iu":
+        raise InputTypeError(
+            f"span must hold integer span indices (from knots.find_span), got dtype {sp.dtype}"
+        )
+    s = sp.astype(np.intp).ravel()
+    x = as_float_array(u, "u").ravel()
+    if s.size != x.size:
+        raise DimensionError(f"span and u must have one entry each, got {s.size} and {x.size}")
+    last = k.size - p - 2
+    if last < p:
+        raise KnotVectorError(f"knots too short for degree {p}: {k.size} entries")
+    bad = (s < p) | (s > last)
+    if bad.any():
+        j = int(np.argmax(bad))
+        raise DomainError(
+            f"span[{j}] = {int(s[j])} is not a span of this knot vector: span indices run from"
+            f" degree = {p} to len(knots) - degree - 2 = {last}"
+        )
+    empty = k[s] >= k[s + 1]
+    if empty.any():
+        j = int(np.argmax(empty))
+        raise DomainError(
+            f"span[{j}] = {int(s[j])} is an empty span: knots[{int(s[j])}] = knots"
+            f"[{int(s[j]) + 1}] = {fmt(k[s[j]])}; use knots.find_span"
+        )
+    return k, p, s, x
+
+
 def basis_functions(knots: ArrayLike, degree: int, span: ArrayLike,
                     u: ArrayLike) -> FloatArray:
     """The ``degree + 1`` non-zero basis functions at each parameter (The NURBS Book A2.2).
@@ -103,10 +143,7 @@ def basis_functions(knots: ArrayLike, degree: int, span: ArrayLike,
     (m, degree + 1) ndarray
         ``out[j, r] = N_{span_j - degree + r}(u_j)``.
     """
-    k = np.asarray(knots, dtype=np.float64)
-    p = int(degree)
-    s = np.asarray(span, dtype=np.intp).ravel()
-    x = np.asarray(u, dtype=np.float64).ravel()
+    k, p, s, x = _check_spans(knots, degree, span, u)
     m = x.size
     out = np.zeros((m, p + 1))
     out[:, 0] = 1.0
@@ -134,11 +171,8 @@ def basis_function_derivatives(knots: ArrayLike, degree: int, span: ArrayLike,
         ``out[j, k, r]`` is the k-th derivative of ``N_{span_j - degree + r}`` at
         ``u_j``; orders above the degree are zero.
     """
-    k = np.asarray(knots, dtype=np.float64)
-    p = int(degree)
+    k, p, s, x = _check_spans(knots, degree, span, u)
     n = as_count(n, "n")
-    s = np.asarray(span, dtype=np.intp).ravel()
-    x = np.asarray(u, dtype=np.float64).ravel()
     m = x.size
     ndu = np.zeros((p + 1, p + 1, m))
     ndu[0, 0] = 1.0

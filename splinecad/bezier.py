@@ -31,12 +31,14 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._inputs import as_count, as_float_array, check_finite, fmt, readonly
+from ._inputs import as_count, as_float_array, as_real, check_finite, fmt, readonly
+from ._scale import norm as _norm
 from .bspline import BSplineCurve
 from .errors import (
     DegreeError,
     DimensionError,
     DomainError,
+    InputTypeError,
     NonFiniteError,
     SplineError,
     TangentError,
@@ -232,8 +234,10 @@ class BezierCurve:
                 and same_w)
 
     def __hash__(self) -> int:
-        w = b"" if self._weights is None else self._weights.tobytes()
-        return hash((self._a, self._b, self._ctrl.tobytes(), w))
+        # + 0.0 turns -0.0 into 0.0: equal curves (==) hash equally
+        w = b"" if self._weights is None else (self._weights + 0.0).tobytes()
+        return hash((self._a + 0.0, self._b + 0.0, self._ctrl.shape,
+                     (self._ctrl + 0.0).tobytes(), w))
 
     # -- evaluation -------------------------------------------------------------------
     def _local(self, t: ArrayLike, extrapolate: bool) -> tuple[FloatArray, tuple[int, ...]]:
@@ -329,9 +333,7 @@ class BezierCurve:
                [1., 1.],
                [2., 1.]])
         """
-        x = float(t)
-        if not math.isfinite(x):
-            raise NonFiniteError(f"t must be finite, got {x!r}")
+        x = as_real(t, "t")
         if not self._a < x < self._b:
             raise DomainError(
                 f"subdivide needs a < t < b; t = {fmt(x)}, interval [{fmt(self._a)},"
@@ -394,6 +396,10 @@ class BezierCurve:
     @classmethod
     def from_bspline(cls, curve: BSplineCurve) -> BezierCurve:
         """The Bezier form of a single-span B-spline curve (e.g. a ``bezier_segments`` piece)."""
+        if not isinstance(curve, BSplineCurve):
+            raise InputTypeError(
+                f"from_bspline needs a BSplineCurve, got {type(curve).__name__}"
+            )
         pieces = curve.bezier_segments()
         if len(pieces) != 1:
             raise DomainError(
@@ -416,10 +422,12 @@ def _end_derivative_leg(curve: BezierCurve, at_end: bool) -> tuple[FloatArray, f
     h = curve.interval[1] - curve.interval[0]
     p = curve.degree
     if at_end:
-        leg = c[-1] - c[-2]
+        with np.errstate(over="ignore", invalid="ignore"):
+            leg = c[-1] - c[-2]
         ratio = 1.0 if w is None else float(w[-2] / w[-1])
     else:
-        leg = c[1] - c[0]
+        with np.errstate(over="ignore", invalid="ignore"):
+            leg = c[1] - c[0]
         ratio = 1.0 if w is None else float(w[1] / w[0])
     return leg, p * ratio / h
 
@@ -467,26 +475,40 @@ def join(first: BezierCurve, second: BezierCurve, continuity: JoinKind = "G1", *
     end = first.control_points[-1]
     ctrl[0] = end
     if continuity != "G0":
+        # legs and their lengths without overflow or underflow: exact halves where the
+        # difference overflows, hypot for the lengths
         leg, f_first = _end_derivative_leg(first, at_end=True)
-        norm = float(np.linalg.norm(leg))
+        half = not np.isfinite(leg).all()
+        if half:
+            c = first.control_points
+            leg = c[-1] * 0.5 - c[-2] * 0.5
+        norm = float(_norm(leg)) * (2.0 if half else 1.0)
         if norm == 0.0:
             raise TangentError(
                 "first's last leg has zero length (its last two control points coincide);"
                 " its end tangent is not given by the leg, so a G1/C1 join is undefined"
             )
-        if continuity == "G1":
-            if ratio is None:
-                old = float(np.linalg.norm(second.control_points[1] - second.control_points[0]))
-                length = old if old > 0 else norm
+        unit = leg / float(_norm(leg))
+        with np.errstate(over="ignore", invalid="ignore"):
+            if continuity == "G1":
+                if ratio is None:
+                    q = second.control_points
+                    old = float(_norm(q[1] * 0.5 - q[0] * 0.5)) * 2.0
+                    length = old if old > 0 else norm
+                else:
+                    r = as_real(ratio, "ratio", finite=False)
+                    if not (math.isfinite(r) and r > 0):
+                        raise SplineError(f"ratio must be a positive finite number, got {ratio!r}")
+                    length = r * norm
+                ctrl[1] = end + unit * length
             else:
-                r = float(ratio)
-                if not (math.isfinite(r) and r > 0):
-                    raise SplineError(f"ratio must be a positive finite number, got {ratio!r}")
-                length = r * norm
-            ctrl[1] = end + leg * (length / norm)
-        else:
-            _, f_second = _end_derivative_leg(second, at_end=False)
-            ctrl[1] = end + leg * (f_first / f_second)
+                _, f_second = _end_derivative_leg(second, at_end=False)
+                ctrl[1] = end + leg * (f_first / f_second) * (2.0 if half else 1.0)
+        if not np.isfinite(ctrl[1]).all():
+            raise NonFiniteError(
+                f"the joined curve's control_points[1] = {ctrl[1].tolist()} leaves the float"
+                " range; scale the curves down or pass a smaller ratio"
+            )
     return BezierCurve._fast(ctrl, second.weights, *second.interval)
 
 

@@ -388,9 +388,10 @@ class BSplineCurve(CurveOperations):
                 and np.array_equal(self._ctrl, other._ctrl) and same_w)
 
     def __hash__(self) -> int:
-        w = b"" if self._weights is None else self._weights.tobytes()
-        return hash((self._degree, self._periodic, self._knots.tobytes(),
-                     self._ctrl.tobytes(), w))
+        # + 0.0 turns -0.0 into 0.0: equal curves (==) hash equally
+        w = b"" if self._weights is None else (self._weights + 0.0).tobytes()
+        return hash((self._degree, self._periodic, self._ctrl.shape,
+                     (self._knots + 0.0).tobytes(), (self._ctrl + 0.0).tobytes(), w))
 
     # -- evaluation ---------------------------------------------------------------------
     def _eval_data(self) -> dict[str, Any]:

@@ -33,9 +33,17 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._inputs import as_float_array, fmt
 from .bspline import BSplineCurve
-from .errors import InterpolationError, NonFiniteError, TangentError, TensionError
-from .hermite import bezier_control_points, double_knot_curve
-from .interpolate import ParameterMethod, _as_points, point_parameters
+from .errors import (
+    InterpolationError,
+    KnotVectorError,
+    NonFiniteError,
+    ParameterError,
+    TangentError,
+    TensionError,
+)
+from .hermite import bezier_control_points, check_finite_result, double_knot_curve
+from .interpolate import ParameterMethod, _as_points, point_parameters, unit_parameters
+from .knots import check_extension
 
 __all__ = ["cardinal_spline", "cardinal_tangents", "TENSION_RANGE"]
 
@@ -136,17 +144,23 @@ def cardinal_spline(points: ArrayLike, tension: float = 0.0, *,
         )
     method = "uniform" if parameters is None else parameters
     t = point_parameters(pts, method, closed=closed)
+    # the tangents are computed with respect to an exactly scaled parameter (steps at
+    # most 1: no step sum or slope overflows) and the knots are the parameters
+    knots_t = t
+    t, e = unit_parameters(t)
     if closed:
         if not (isinstance(end_tangents, str) and end_tangents == "chord"):
             raise TangentError(
                 "end_tangents applies to open curves; a closed curve has no ends"
                 f" (got end_tangents={end_tangents!r} with closed=True)"
             )
-        m = cardinal_tangents(pts, t, c, closed=True)
-        return _closed_curve(pts, m, t)
-    m = cardinal_tangents(pts, t, c)
-    s_first = (pts[1] - pts[0]) / (t[1] - t[0])
-    s_last = (pts[-1] - pts[-2]) / (t[-1] - t[-2])
+        with np.errstate(over="ignore", invalid="ignore"):
+            m = cardinal_tangents(pts, t, c, closed=True)
+        return _closed_curve(pts, m, t, knots_t)
+    with np.errstate(over="ignore", invalid="ignore"):
+        m = cardinal_tangents(pts, t, c)
+        s_first = (pts[1] - pts[0]) / (t[1] - t[0])
+        s_last = (pts[-1] - pts[-2]) / (t[-1] - t[-2])
     if isinstance(end_tangents, str):
         if end_tangents == "chord":
             m[0] = (1.0 - c) * s_first
@@ -169,15 +183,23 @@ def cardinal_spline(points: ArrayLike, tension: float = 0.0, *,
                 f"end_tangents must have shape (2, {pts.shape[1]}) (start and end tangent),"
                 f" got shape {ends.shape}"
             )
-        m[0], m[-1] = ends
-    return double_knot_curve(pts, m, t)
+        m[0], m[-1] = np.ldexp(ends, e)
+    return double_knot_curve(pts, m, t, knots_t)
 
 
-def _closed_curve(pts: FloatArray, m: FloatArray, t: FloatArray) -> BSplineCurve:
+def _closed_curve(pts: FloatArray, m: FloatArray, ts: FloatArray,
+                  t: FloatArray) -> BSplineCurve:
     """The closed C1 Hermite spline: seam multiplicity 2, every knot double."""
     loop = np.vstack([pts, pts[:1]])
     tangents = np.vstack([m, m[:1]])
-    bez = bezier_control_points(loop, tangents, t)           # (N, 4, dim)
+    with np.errstate(over="ignore", invalid="ignore"):
+        bez = bezier_control_points(loop, tangents, ts)
     inner = bez[:, 1:3].reshape(-1, pts.shape[1])             # b1_0, b2_0, b1_1, ...
+    check_finite_result(inner)
     poles = np.roll(inner, 2, axis=0)                         # OCCT's pole/knot pairing
-    return BSplineCurve._closed_fast(poles, np.repeat(t, 2), 3, None)
+    tau = np.repeat(t, 2)
+    try:
+        check_extension(tau, 3, poles.shape[0], name="parameters")
+    except KnotVectorError as exc:
+        raise ParameterError(str(exc)) from None
+    return BSplineCurve._closed_fast(poles, tau, 3, None)

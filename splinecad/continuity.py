@@ -40,7 +40,7 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from ._inputs import fmt
+from ._inputs import as_real, fmt
 from .bspline import BSplineCurve
 from .errors import DomainError, SplineError
 
@@ -144,7 +144,7 @@ def _as_bspline(curve: object, name: str) -> BSplineCurve:
 
 
 def _check_tol(tol: float) -> float:
-    t = float(tol)
+    t = as_real(tol, "tol", finite=False)
     if not (math.isfinite(t) and t > 0):
         raise SplineError(f"tol must be a positive finite number, got {tol!r}")
     return t
@@ -383,7 +383,7 @@ def continuity_at(curve: BSplineCurve | _CurveLike, u: float, *,
     """
     c = _as_bspline(curve, "curve")
     tol = _check_tol(tol)
-    x = float(u)
+    x = as_real(u, "u", finite=False)
     if not math.isfinite(x):
         raise DomainError(f"u must be finite, got {x!r}")
     a, b = c.domain

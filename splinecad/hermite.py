@@ -32,10 +32,26 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._inputs import as_count, as_float_array, check_finite, check_increasing, fmt, readonly
+from ._inputs import (
+    as_count,
+    as_float_array,
+    as_real,
+    check_finite,
+    check_increasing,
+    fmt,
+    readonly,
+)
 from .bezier import BezierCurve
 from .bspline import BSplineCurve
-from .errors import DimensionError, DomainError, InterpolationError, ParameterError, TangentError
+from .errors import (
+    DimensionError,
+    DomainError,
+    InterpolationError,
+    NonFiniteError,
+    ParameterError,
+    TangentError,
+)
+from .knots import MIN_GAP
 
 __all__ = ["blending_functions", "HermiteSegment", "hermite_spline"]
 
@@ -58,25 +74,49 @@ def blending_functions(t: ArrayLike, t0: float = 0.0, t1: float = 1.0,
     array([-0.75,  0.75, -0.25, -0.25])
     """
     n = as_count(n, "n")
-    dt = float(t1) - float(t0)
-    if not dt > 0:
-        raise DomainError(f"the interval needs t0 < t1, got t0 = {fmt(t0)}, t1 = {fmt(t1)}")
-    s = as_float_array(t, "t") - float(t0)
-    one, zero = np.ones_like(s), np.zeros_like(s)
+    a, b = as_real(t0, "t0"), as_real(t1, "t1")
+    if not a < b:
+        raise DomainError(f"the interval needs t0 < t1, got t0 = {fmt(a)}, t1 = {fmt(b)}")
+    return _blending(as_float_array(t, "t"), a, b, n)
+
+
+def _blending(t: FloatArray, a: float, b: float, n: int) -> FloatArray:
+    """The blending terms in the unit variable ``tau = (t - a) / dt``: no power of dt overflows.
+
+    ``d^k/dt^k`` is ``dt^-k d^k/dtau^k``; the tangent terms carry one factor dt.
+    """
+    with np.errstate(over="ignore"):
+        dt = b - a
+        if not np.isfinite(dt):  # an interval wider than the float range: exact halves
+            tau = (t * 0.5 - a * 0.5) / (b * 0.5 - a * 0.5)
+        else:
+            tau = (t - a) / dt
+    one, zero = np.ones_like(tau), np.zeros_like(tau)
     if n == 0:
-        terms = [2 * s**3 / dt**3 - 3 * s**2 / dt**2 + 1, -2 * s**3 / dt**3 + 3 * s**2 / dt**2,
-                 s**3 / dt**2 - 2 * s**2 / dt + s, s**3 / dt**2 - s**2 / dt]
+        h00 = (2 * tau - 3) * tau * tau + 1
+        terms = [h00, 1 - h00, ((tau - 2) * tau + 1) * tau, (tau - 1) * tau * tau]
+        scale = [1.0, 1.0, dt, dt]
     elif n == 1:
-        terms = [6 * s**2 / dt**3 - 6 * s / dt**2, -6 * s**2 / dt**3 + 6 * s / dt**2,
-                 3 * s**2 / dt**2 - 4 * s / dt + 1, 3 * s**2 / dt**2 - 2 * s / dt]
+        d00 = 6 * (tau - 1) * tau
+        terms = [d00, -d00, (3 * tau - 4) * tau + 1, (3 * tau - 2) * tau]
+        scale = [1 / dt, 1 / dt, 1.0, 1.0]
     elif n == 2:
-        terms = [12 * s / dt**3 - 6 / dt**2, -12 * s / dt**3 + 6 / dt**2,
-                 6 * s / dt**2 - 4 / dt, 6 * s / dt**2 - 2 / dt]
+        d00 = 12 * tau - 6
+        terms = [d00, -d00, 6 * tau - 4, 6 * tau - 2]
+        scale = [1 / dt / dt, 1 / dt / dt, 1 / dt, 1 / dt]
     elif n == 3:
-        terms = [12 / dt**3 * one, -12 / dt**3 * one, 6 / dt**2 * one, 6 / dt**2 * one]
+        terms = [12 * one, -12 * one, 6 * one, 6 * one]
+        scale = [1 / dt / dt / dt, 1 / dt / dt / dt, 1 / dt / dt, 1 / dt / dt]
     else:
-        terms = [zero, zero, zero, zero]
-    return np.stack(terms, axis=-1)
+        terms, scale = [zero, zero, zero, zero], [1.0, 1.0, 1.0, 1.0]
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = np.stack([term * f for term, f in zip(terms, scale)], axis=-1) + 0.0  # no -0
+    if not np.isfinite(out).all():
+        raise NonFiniteError(
+            f"derivative {n} of the blending terms on [{fmt(a)}, {fmt(b)}] (width {fmt(dt)})"
+            " lies beyond the float range"
+        )
+    return out
 
 
 def _as_points(value: ArrayLike, name: str, count: int | None = None) -> FloatArray:
@@ -128,7 +168,7 @@ class HermiteSegment:
             raise DimensionError(
                 f"p0, p1, d0, d1 must have the same dim, got {[r.size for r in rows]}"
             )
-        a, b = float(t0), float(t1)
+        a, b = as_real(t0, "t0", finite=False), as_real(t1, "t1", finite=False)
         if not (np.isfinite(a) and np.isfinite(b) and a < b):
             raise ParameterError(f"the interval needs finite t0 < t1, got t0 = {fmt(a)},"
                                  f" t1 = {fmt(b)}")
@@ -138,6 +178,17 @@ class HermiteSegment:
 
     def __setattr__(self, name: str, value: object) -> None:
         raise AttributeError(f"HermiteSegment is immutable; cannot set {name!r}")
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, HermiteSegment):
+            return NotImplemented
+        return (self.interval == other.interval and self._pts.shape == other._pts.shape
+                and bool(np.array_equal(self._pts, other._pts)))
+
+    def __hash__(self) -> int:
+        # + 0.0 turns -0.0 into 0.0, which == treats as equal
+        return hash((self._t0 + 0.0, self._t1 + 0.0, self._pts.shape,
+                     (self._pts + 0.0).tobytes()))
 
     def __reduce__(self) -> tuple[object, ...]:
         p0, p1, d0, d1 = self._pts
@@ -186,14 +237,14 @@ class HermiteSegment:
     def evaluate(self, t: ArrayLike, *, extrapolate: bool = False) -> FloatArray:
         """Points from the seed's blending terms, shape ``t.shape + (dim,)``."""
         u = self._check(t, extrapolate)
-        return blending_functions(u, self._t0, self._t1) @ self._pts
+        return _combine(_blending(u, self._t0, self._t1, 0), self._pts)
 
     def derivatives(self, t: ArrayLike, n: int = 1, *, side: Literal["right", "left"] = "right",
                     extrapolate: bool = False) -> FloatArray:
         """Derivatives of orders 0..n, shape ``t.shape + (n + 1, dim)`` (``side`` is moot)."""
         n = as_count(n, "n")
         u = self._check(t, extrapolate)
-        rows = [blending_functions(u, self._t0, self._t1, k) @ self._pts for k in range(n + 1)]
+        rows = [_combine(_blending(u, self._t0, self._t1, k), self._pts) for k in range(n + 1)]
         return np.stack(rows, axis=-2)
 
     def to_bezier(self) -> BezierCurve:
@@ -208,6 +259,16 @@ class HermiteSegment:
         return self.to_bezier().to_bspline()
 
 
+def _combine(weights: FloatArray, pts: FloatArray) -> FloatArray:
+    """``weights @ pts``; sums that overflow are redone with the data exactly scaled."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = weights @ pts
+        if np.isfinite(out).all():
+            return np.asarray(out)
+        e = max(int(np.frexp(np.abs(pts).max())[1]), 0)
+        return np.asarray(np.ldexp(weights @ np.ldexp(pts, -e), e))
+
+
 def _rebuild_segment(p0: FloatArray, p1: FloatArray, d0: FloatArray, d1: FloatArray,
                      t0: float, t1: float) -> HermiteSegment:
     return HermiteSegment(p0, p1, d0, d1, t0=t0, t1=t1)
@@ -220,7 +281,21 @@ def _as_parameters(parameters: ArrayLike, count: int) -> FloatArray:
             f"parameters must have one value per point ({count}), got shape {t.shape}"
         )
     check_increasing(t, "parameters", ParameterError, strict=True)
+    check_parameter_gaps(t)
     return t
+
+
+def check_parameter_gaps(t: FloatArray, name: str = "parameters") -> None:
+    """Public-internal: refuse parameters closer than MIN_GAP (they become knots)."""
+    d = np.diff(t)
+    bad = d < MIN_GAP
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ParameterError(
+            f"{name}[{i}] = {t[i]!r} and {name}[{i + 1}] = {t[i + 1]!r} are closer than the"
+            f" smallest normal float {MIN_GAP!r}; they become knots, which must be further"
+            " apart (scale the parameters up)"
+        )
 
 
 def bezier_control_points(points: FloatArray, tangents: FloatArray,
@@ -236,14 +311,32 @@ def bezier_control_points(points: FloatArray, tangents: FloatArray,
 
 
 def double_knot_curve(points: FloatArray, tangents: FloatArray,
-                      parameters: FloatArray) -> BSplineCurve:
-    """Public-internal: the C1 cubic with double interior knots (inputs already valid)."""
-    bez = bezier_control_points(points, tangents, parameters)
+                      parameters: FloatArray, knots: FloatArray | None = None) -> BSplineCurve:
+    """Public-internal: the C1 cubic with double interior knots (inputs already valid).
+
+    ``knots`` (default ``parameters``) are the curve's parameters when the
+    tangents are derivatives with respect to an exactly scaled copy, ``parameters``.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        bez = bezier_control_points(points, tangents, parameters)
     n_seg = bez.shape[0]
     ctrl = np.concatenate([bez[:1, 0], bez[:, 1:3].reshape(2 * n_seg, -1), bez[-1:, 3]])
-    t = parameters
-    knots = np.concatenate([np.full(4, t[0]), np.repeat(t[1:-1], 2), np.full(4, t[-1])])
-    return BSplineCurve._fast(ctrl, knots, 3)
+    check_finite_result(ctrl)
+    t = parameters if knots is None else knots
+    flat = np.concatenate([np.full(4, t[0]), np.repeat(t[1:-1], 2), np.full(4, t[-1])])
+    return BSplineCurve._fast(ctrl, flat, 3)
+
+
+def check_finite_result(ctrl: FloatArray) -> None:
+    """Public-internal: a NonFiniteError when a fitted curve's control points overflow."""
+    bad = ~np.isfinite(ctrl)
+    if bad.any():
+        i, j = (int(x) for x in np.argwhere(bad)[0])
+        raise NonFiniteError(
+            f"the curve's control points leave the float range (control_points[{i}, {j}] ="
+            f" {float(ctrl[i, j])!r}): the points, tangents or parameter steps are too large"
+            " together; scale them down"
+        )
 
 
 def hermite_spline(points: ArrayLike, tangents: ArrayLike,

@@ -40,8 +40,17 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._inputs import as_float_array, check_finite, check_increasing
+from ._scale import exponent, norm
 from .bspline import BSplineCurve
-from .errors import DimensionError, InterpolationError, ParameterError, TangentError
+from .errors import (
+    DimensionError,
+    InterpolationError,
+    KnotVectorError,
+    ParameterError,
+    TangentError,
+)
+from .hermite import check_finite_result, check_parameter_gaps
+from .knots import MIN_GAP, check_extension
 
 __all__ = ["interpolate_cubic", "point_parameters", "END_CONDITIONS", "MIN_POINTS"]
 
@@ -85,8 +94,16 @@ def _differences(ptsT: FloatArray, closed: bool) -> FloatArray:
 
 
 def _chord_lengths(diffs: FloatArray, pts: FloatArray, closed: bool) -> FloatArray:
-    """Chord lengths; zero chords refused."""
-    lengths = np.sqrt(np.einsum("ij,ij->j", diffs, diffs))
+    """Chord lengths; zero chords refused.
+
+    The squares overflow above about 1e154 and underflow below 1e-154: such
+    chords are measured again with ``hypot`` (no squares).
+    """
+    with np.errstate(over="ignore", under="ignore"):
+        lengths = np.sqrt(np.einsum("ij,ij->j", diffs, diffs))
+    odd = ~((lengths > 1e-150) & (lengths < 1e150))
+    if odd.any():
+        lengths[odd] = norm(diffs[:, odd], axis=0)
     zero = lengths == 0.0
     if zero.any():
         i = int(np.argmax(zero))
@@ -142,7 +159,20 @@ def _parameters(pts: FloatArray, diffs: FloatArray, method: ParameterMethod | Ar
             )
         out = np.empty(count)
         out[0] = 0.0
-        np.cumsum(steps, out=out[1:])
+        with np.errstate(over="ignore"):
+            np.cumsum(steps, out=out[1:])
+        if not (np.isfinite(out[-1]) and steps.min() >= MIN_GAP):
+            # lengths beyond the float range (or below MIN_GAP): one exact power of two
+            np.cumsum(np.ldexp(steps, -exponent(steps)), out=out[1:])
+        flat = np.flatnonzero(np.diff(out) <= 0)
+        if flat.size:
+            i = int(flat[0])
+            raise ParameterError(
+                f"{method} parameters do not increase from points[{i}] to points[{i + 1}]:"
+                f" the step {steps[i]!r} vanishes next to the accumulated {out[i]!r} in"
+                " floating point; pass parameters explicitly (e.g. 'uniform')"
+            )
+        check_parameter_gaps(out)
         return out
     t = as_float_array(method, "parameters")
     if t.ndim != 1 or t.size != count:
@@ -152,7 +182,28 @@ def _parameters(pts: FloatArray, diffs: FloatArray, method: ParameterMethod | Ar
             f" {t.shape}"
         )
     check_increasing(t, "parameters", ParameterError, strict=True)
+    check_parameter_gaps(t)
     return t
+
+
+def unit_parameters(t: FloatArray) -> tuple[FloatArray, int]:
+    """Public-internal: ``(t * 2**-e, e)``, the parameters exactly scaled to steps of at most 1.
+
+    The fitting formulas are homogeneous in the steps, so computing with these
+    gives the same control points bit for bit, without products of steps that
+    overflow (steps near 1e160 and above) or steps that overflow themselves.
+    Tangents with respect to the scaled parameter are ``2**e`` times the true ones.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        dt = t[1:] - t[:-1]
+        e = exponent(dt) if np.isfinite(dt).all() else exponent(t[1:] * 0.5 - t[:-1] * 0.5) + 1
+    return np.ldexp(t, -e), e
+
+
+def _data_exponent(pts: FloatArray) -> int:
+    """An exact scale 2**f for coordinates far outside +-2**1000 (0 in between)."""
+    f = exponent(pts)
+    return f if not -1000 <= f <= 1000 else 0
 
 
 def _parse_end(end: object) -> tuple[str, str]:
@@ -246,10 +297,24 @@ def _end_row(cond: str, dt0: float, dt1: float, s0: FloatArray, s1: FloatArray,
     return dt1, d, ((3.0 * dt0 + 2.0 * dt1) * dt1 * s0 + dt0 * dt0 * s1) / d
 
 
+def _solve(ab: FloatArray, rhs: FloatArray) -> FloatArray:
+    """The banded LU solve; a singular system is an InterpolationError."""
+    from scipy.linalg import solve_banded
+
+    try:
+        with np.errstate(all="ignore"):
+            return np.asarray(solve_banded((1, 1), ab, rhs.T, overwrite_ab=True,
+                                           overwrite_b=True, check_finite=False))
+    except np.linalg.LinAlgError as exc:
+        raise InterpolationError(
+            f"the interpolation system is singular ({exc}): the parameters or points are"
+            " degenerate; try other parameters"
+        ) from None
+
+
 def _solve_open(dt: FloatArray, slopes: FloatArray, ends: tuple[str, str],
                 tans: list[FloatArray | None]) -> FloatArray:
     """The tangents, (dim, N + 1), from the (dim, N) chord slopes (banded LU)."""
-    from scipy.linalg import solve_banded
 
     n = dt.size + 1
     ab = np.empty((3, n))
@@ -272,14 +337,12 @@ def _solve_open(dt: FloatArray, slopes: FloatArray, ends: tuple[str, str],
     ab[1, 0], ab[0, 1], rhs[:, 0] = d0, e0, r0
     ab[1, -1], ab[2, -2], rhs[:, -1] = d1, e1, r1
     # rhs.T is Fortran-ordered (N + 1, dim): LAPACK solves it in place
-    sol = solve_banded((1, 1), ab, rhs.T, overwrite_ab=True, overwrite_b=True,
-                       check_finite=False)
+    sol = _solve(ab, rhs)
     return np.asarray(sol).T
 
 
 def _solve_periodic(dt: FloatArray, slopes: FloatArray) -> FloatArray:
     """Tangents (dim, N) of the closed C2 spline: cyclic tridiagonal, Sherman–Morrison."""
-    from scipy.linalg import solve_banded
 
     n = dt.size
     dim = slopes.shape[0]
@@ -304,8 +367,7 @@ def _solve_periodic(dt: FloatArray, slopes: FloatArray) -> FloatArray:
     rhs[dim] = 0.0
     rhs[dim, 0] = gamma
     rhs[dim, -1] = beta
-    sol = np.asarray(solve_banded((1, 1), ab, rhs.T, overwrite_ab=True, overwrite_b=True,
-                                  check_finite=False)).T
+    sol = np.asarray(_solve(ab, rhs)).T
     y, z = sol[:dim], sol[dim]
     factor = (y[:, 0] + (alpha / gamma) * y[:, -1]) / (1.0 + z[0] + (alpha / gamma) * z[-1])
     return y - factor[:, None] * z[None, :]
@@ -398,15 +460,31 @@ def interpolate_cubic(points: ArrayLike, *,
         )
     tans = _parse_tangents(tangents, ends, pts.shape[1])
     ptsT = np.ascontiguousarray(pts.T)
-    diffs = _differences(ptsT, periodic)
+    with np.errstate(over="ignore", invalid="ignore"):
+        diffs = _differences(ptsT, periodic)
     t = _parameters(pts, diffs, parameters, periodic)
-    dt = t[1:] - t[:-1]
-    slopes = diffs
-    slopes /= dt
-    if periodic:
-        return _periodic_curve(ptsT, t, dt, slopes)
-    m = _solve_open(dt, slopes, ends, tans)
-    ctrlT = np.empty((pts.shape[1], n + 2))
+    # computed with the steps (and, far from 1, the coordinates) exactly scaled by
+    # powers of two: the same control points without intermediate overflow
+    ts, e = unit_parameters(t)
+    dt = ts[1:] - ts[:-1]
+    f = _data_exponent(pts)
+    if f:
+        ptsT = np.ldexp(ptsT, -f)
+        diffs = _differences(ptsT, periodic)
+    tans = [None if v is None else np.ldexp(v, e - f) for v in tans]
+    with np.errstate(over="ignore", invalid="ignore"):
+        slopes = diffs
+        slopes /= dt
+        if periodic:
+            return _periodic_curve(ptsT, t, dt, slopes, f)
+        m = _solve_open(dt, slopes, ends, tans)
+        return _open_curve(ptsT, t, dt, slopes, m, f)
+
+
+def _open_curve(ptsT: FloatArray, t: FloatArray, dt: FloatArray, slopes: FloatArray,
+                m: FloatArray, f: int) -> BSplineCurve:
+    n = ptsT.shape[1]
+    ctrlT = np.empty((ptsT.shape[0], n + 2))
     ctrlT[:, 0] = ptsT[:, 0]
     dt_prev = np.empty_like(dt)
     dt_prev[0] = 0.0
@@ -418,17 +496,28 @@ def interpolate_cubic(points: ArrayLike, *,
     knots[:4] = t[0]
     knots[4:-4] = t[1:-1]
     knots[-4:] = t[-1]
+    ctrl = np.ascontiguousarray(ctrlT.T)
+    if f:
+        ctrl = np.ldexp(ctrl, f)
+    check_finite_result(ctrl)
     curve = BSplineCurve.__new__(BSplineCurve)
-    curve._init(np.ascontiguousarray(ctrlT.T), knots, 3, None)  # arrays are fresh: no copy
+    curve._init(ctrl, knots, 3, None)  # arrays are fresh: no copy
     return curve
 
 
 def _periodic_curve(ptsT: FloatArray, t: FloatArray, dt: FloatArray,
-                    slopes: FloatArray) -> BSplineCurve:
+                    slopes: FloatArray, f: int = 0) -> BSplineCurve:
     n = ptsT.shape[1]
+    try:
+        check_extension(t, 3, n, name="parameters")
+    except KnotVectorError as exc:
+        raise ParameterError(str(exc)) from None
     m = _solve_periodic(dt, slopes)
     d = np.empty_like(ptsT)
     _de_boor_points(ptsT, np.hstack([m, m[:, :1]]), dt, np.roll(dt, 1), slopes, d)
+    if f:
+        d = np.ldexp(d, f)
+    check_finite_result(d.T)
     poles = np.roll(d, 1, axis=1).T   # pole j is f(t_j-2, t_j-1, t_j) in OCCT's pairing
     curve = BSplineCurve._closed_fast(poles, t, 3, None)
     if n >= 4:

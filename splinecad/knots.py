@@ -18,13 +18,21 @@ array([0.        , 0.        , 0.        , 0.33333333, 0.66666667,
 
 from __future__ import annotations
 
+import numbers
 from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._inputs import as_degree, as_float_array, check_increasing, fmt
-from .errors import DegreeError, DimensionError, DomainError, KnotVectorError
+from .errors import (
+    DegreeError,
+    DimensionError,
+    DomainError,
+    InputTypeError,
+    KnotVectorError,
+    SplineError,
+)
 
 __all__ = [
     "uniform",
@@ -36,6 +44,8 @@ __all__ = [
     "greville",
     "validate",
     "periodic_extension",
+    "validate_periodic",
+    "check_extension",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -43,7 +53,13 @@ FloatArray = NDArray[np.float64]
 
 def _check_count(n_control: int, degree: int) -> tuple[int, int]:
     degree = as_degree(degree)
-    if int(n_control) != n_control or n_control < degree + 1:
+    ok = isinstance(n_control, (numbers.Integral, np.integer)) and not isinstance(
+        n_control, (bool, np.bool_))
+    if isinstance(n_control, (float, np.floating)) and float(n_control).is_integer():
+        n_control, ok = int(n_control), True
+    if not ok:
+        raise InputTypeError(f"n_control must be an integer, got {n_control!r}")
+    if n_control < degree + 1:
         raise DimensionError(
             f"n_control must be an integer >= degree + 1 = {degree + 1}, got {n_control}"
         )
@@ -51,12 +67,37 @@ def _check_count(n_control: int, degree: int) -> tuple[int, int]:
 
 
 def _check_domain(domain: tuple[float, float]) -> tuple[float, float]:
-    a, b = (float(x) for x in domain)
+    d = as_float_array(domain, "domain", finite=False)
+    if d.shape != (2,):
+        raise DomainError(f"domain must be a (start, end) pair, got {domain!r}")
+    a, b = float(d[0]), float(d[1])
     if not (np.isfinite(a) and np.isfinite(b)):
         raise DomainError(f"domain must be finite, got ({fmt(a)}, {fmt(b)})")
     if not a < b:
         raise DomainError(f"domain must satisfy start < end, got ({fmt(a)}, {fmt(b)})")
     return a, b
+
+
+def _spread(a: float, b: float, count: int) -> FloatArray:
+    """``count`` equally spaced values from a to b (ends exact), even when b - a overflows."""
+    with np.errstate(over="ignore"):
+        if np.isfinite(b - a):
+            return np.linspace(a, b, count)
+    frac = np.arange(count) / (count - 1)
+    out = (a * 0.5 + (b * 0.5 - a * 0.5) * frac) * 2.0  # exact halving and doubling
+    out[0], out[-1] = a, b
+    return out
+
+
+def _check_distinct(k: FloatArray, a: float, b: float, spans: int) -> None:
+    """Refuse equally spaced knots that the floats near the domain cannot hold apart."""
+    d = np.diff(k)
+    if not (d >= MIN_GAP).all():
+        raise DomainError(
+            f"domain ({fmt(a)}, {fmt(b)}) is too narrow for {spans} knot spans: neighbouring"
+            f" knots would round to the same float (or closer than {MIN_GAP!r}); widen the"
+            " domain or use fewer control points"
+        )
 
 
 def uniform(n_control: int, degree: int, domain: tuple[float, float] = (0.0, 1.0)) -> FloatArray:
@@ -72,9 +113,20 @@ def uniform(n_control: int, degree: int, domain: tuple[float, float] = (0.0, 1.0
     """
     n, p = _check_count(n_control, degree)
     a, b = _check_domain(domain)
-    h = (b - a) / (n - p)
-    k = np.asarray(a + h * (np.arange(n + p + 1) - p), dtype=np.float64)
+    steps = np.arange(n + p + 1) - p
+    with np.errstate(over="ignore", invalid="ignore"):
+        if np.isfinite(b - a):
+            k = np.asarray(a + (b - a) / (n - p) * steps, dtype=np.float64)
+        else:  # b - a overflows: the same in halves (exact), doubled
+            k = np.asarray((a * 0.5 + (b * 0.5 - a * 0.5) / (n - p) * steps) * 2.0,
+                           dtype=np.float64)
     k[p], k[n] = a, b
+    if not np.isfinite(k).all():
+        raise DomainError(
+            f"domain ({fmt(a)}, {fmt(b)}): the {p} uniform knots beyond each end leave the"
+            " float range; use clamped_uniform or a smaller domain"
+        )
+    _check_distinct(k, a, b, n - p)
     return k
 
 
@@ -89,7 +141,8 @@ def clamped_uniform(n_control: int, degree: int,
     """
     n, p = _check_count(n_control, degree)
     a, b = _check_domain(domain)
-    inner = np.linspace(a, b, n - p + 1)
+    inner = _spread(a, b, n - p + 1)
+    _check_distinct(inner, a, b, n - p)
     return np.concatenate([np.full(p, a), inner, np.full(p, b)])
 
 
@@ -138,11 +191,15 @@ def multiplicities(knots: ArrayLike) -> tuple[FloatArray, NDArray[np.intp]]:
 def from_multiplicities(distinct: ArrayLike, mults: ArrayLike) -> FloatArray:
     """The flat knot vector: each distinct knot repeated by its multiplicity."""
     d = as_float_array(distinct, "distinct", ndim=1)
-    m = np.asarray(mults)
+    check_increasing(d, "distinct", KnotVectorError, strict=True)
+    m = as_float_array(mults, "mults")
     if m.shape != d.shape:
         raise KnotVectorError(
             f"mults must match distinct: {m.shape[0] if m.ndim else 0} mults for {d.size} knots"
         )
+    if (m != np.round(m)).any():
+        i = int(np.argmax(m != np.round(m)))
+        raise KnotVectorError(f"mults must be whole numbers; mults[{i}] = {fmt(m[i])}")
     if (m < 1).any():
         raise KnotVectorError(f"mults must be >= 1, got {m.tolist()}")
     return np.repeat(d, m.astype(np.intp))
@@ -155,6 +212,7 @@ def validate(knots: FloatArray, degree: int, n_control: int, *, name: str = "kno
     multiplicity above ``degree + 1`` or an empty domain (the latter a
     :class:`DomainError`).
     """
+    knots = as_float_array(knots, name, finite=False, copy=False)
     p = degree
     n = n_control
     expected = n + p + 1
@@ -219,8 +277,16 @@ def find_span(knots: ArrayLike, degree: int, u: ArrayLike, *,
     """
     k = as_float_array(knots, "knots", ndim=1)
     p = as_degree(degree)
+    check_increasing(k, "knots", KnotVectorError, strict=False)
     n = k.size - p - 1 if n_control is None else int(n_control)
-    t = np.asarray(u, dtype=np.float64)
+    if not p + 1 <= n <= k.size - p - 1:
+        raise KnotVectorError(
+            f"knots too short for degree {p}" + ("" if n_control is None else
+                                                f" and n_control = {n}") + f": {k.size} entries"
+        )
+    if side not in ("right", "left"):
+        raise SplineError(f"side must be 'right' or 'left', got {side!r}")
+    t = as_float_array(u, "u", copy=False)
     # Search the interior breakpoints knots[p+1 .. n-1].  Clipping to the
     # domain makes the ends (and extrapolation) use the end pieces; at the
     # domain end the left rule and at the start the right rule always land on a
@@ -231,11 +297,9 @@ def find_span(knots: ArrayLike, degree: int, u: ArrayLike, *,
     if side == "right":
         pos = np.where(tc >= b, np.searchsorted(inner, tc, side="left"),
                        np.searchsorted(inner, tc, side="right"))
-    elif side == "left":
+    else:
         pos = np.where(tc <= a, np.searchsorted(inner, tc, side="right"),
                        np.searchsorted(inner, tc, side="left"))
-    else:
-        raise ValueError(f"side must be 'right' or 'left', got {side!r}")
     span = (np.asarray(pos) + p).astype(np.intp)
     return span
 
@@ -291,10 +355,16 @@ def periodic_extension(period_knots: FloatArray, degree: int, n_control: int) ->
 def validate_periodic(period_knots: FloatArray, degree: int, n_control: int,
                       *, name: str = "knots") -> None:
     """Check one period of a closed curve's knots (see :func:`periodic_extension`)."""
+    period_knots = as_float_array(period_knots, name, finite=False, copy=False)
     p = degree
     n = n_control
     if period_knots.ndim != 1:
         raise KnotVectorError(f"{name} must be a flat 1-D vector, got shape {period_knots.shape}")
+    if period_knots.size < 2:
+        raise KnotVectorError(
+            f"{name} of a closed curve must hold one period, n + m values from the seam to the"
+            f" seam (m the seam multiplicity); got {period_knots.size}"
+        )
     check_increasing(period_knots, name, KnotVectorError, strict=False)
     check_gaps(period_knots, name)
     distinct, mults = multiplicities(period_knots)
@@ -324,4 +394,33 @@ def validate_periodic(period_knots: FloatArray, degree: int, n_control: int,
         )
     if n < p + 1 and n < 2:
         raise DimensionError(f"a closed curve needs at least 2 control points, got {n}")
+    check_extension(period_knots, p, n, name=name)
+
+
+def check_extension(period_knots: FloatArray, degree: int, n_control: int, *,
+                    name: str = "knots") -> None:
+    """Refuse period knots whose copies one period away round onto each other.
+
+    The extended knots ``tau[r] + q * period`` (see :func:`periodic_extension`)
+    must repeat the period's pattern: equal where the period's knots are equal,
+    distinct (and at least MIN_GAP apart) where they differ.  A period much longer
+    than the knot spacing near the seam (knots 0, 1, 2 with a period of 1e20)
+    breaks that, and the curve would not be the one described.
+    """
+    p, n, tau = degree, n_control, period_knots
+    ext = periodic_extension(tau, p, n)
+    r = np.mod(np.arange(n + 2 * p) - p, n)
+    want = np.diff(tau)[r] > 0
+    got = np.diff(ext)
+    bad = (got > 0) != want
+    bad |= want & (got < MIN_GAP)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise KnotVectorError(
+            f"{name}: the period {fmt(tau[-1] - tau[0])} is too long for the knot spacing near"
+            f" the seam: one period away, the knots {fmt(tau[r[i]])} and"
+            f" {fmt(tau[r[i] + 1])} round to {fmt(ext[i])} and {fmt(ext[i + 1])}, so the closed"
+            " curve cannot be represented in floating point; shift the knots so the seam is"
+            " near 0 or scale them"
+        )
     _ = DegreeError  # documented in validate()

@@ -60,6 +60,7 @@ from .errors import (
     OCCTError,
     OCCTLimitError,
     ParameterError,
+    SplineError,
 )
 
 __all__ = [
@@ -379,7 +380,12 @@ def _from_geom(geom: Any, dim: int | None) -> BSplineCurve:
         # OCCT allows periodic curves with fewer poles than degree + 1 (sweeps make
         # them); splinecad's closed curves need degree + 1: return the open form
         work = geom.Copy()
-        work.SetNotPeriodic()
+        try:
+            work.SetNotPeriodic()
+        except Exception as exc:  # OCCT's own Standard_OutOfRange on some of them
+            if not type(exc).__module__.startswith("OCP"):
+                raise
+            return _unwrapped(poles, flat, degree, weights, int(mults[0]))
         return _from_geom(work, dim)
     if geom.IsPeriodic():
         shift = int(mults[0]) - 1  # see _occ_data
@@ -388,6 +394,30 @@ def _from_geom(geom: Any, dim: int | None) -> BSplineCurve:
             weights = None if weights is None else np.roll(weights, shift)
         return BSplineCurve.closed(poles, degree, knots=flat, weights=weights)
     return BSplineCurve(poles, flat, degree, weights=weights)
+
+
+def _unwrapped(poles: FloatArray, flat: FloatArray, degree: int, weights: FloatArray | None,
+               seam: int) -> BSplineCurve:
+    """The open form of a periodic OCCT curve with fewer poles than degree + 1.
+
+    Its poles repeat cyclically over the periodically extended knots (what
+    ``SetNotPeriodic`` computes, where OCCT fails); clamped on one period.
+    """
+    from .knots import periodic_extension
+
+    n = poles.shape[0]
+    shift = seam - 1  # OCCT's first pole pairs with the seam's last copy (see _occ_data)
+    if shift:
+        poles = np.roll(poles, shift, axis=0)
+        weights = None if weights is None else np.roll(weights, shift)
+    ext = periodic_extension(flat, degree, n)
+    idx = np.arange(n + degree) % n
+    try:
+        open_ = BSplineCurve(poles[idx], ext, degree,
+                             weights=None if weights is None else weights[idx])
+    except SplineError as exc:
+        raise OCCTError(f"the periodic OCCT curve cannot be opened: {exc}") from None
+    return open_.clamped()
 
 
 # -- edges -------------------------------------------------------------------------------

@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._scale import exponent
 from .bspline import BSplineCurve
 
 __all__ = ["render_curve", "plot_curve", "plot_basis", "plot_errors"]
@@ -61,6 +62,26 @@ def _hull_faces(points: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     except QhullError:
         return None
     return None
+
+
+def _render_frame(pts: np.ndarray, *others: np.ndarray) -> list[np.ndarray]:
+    """The arrays moved and scaled so that the curve's box is centred and about 1 wide.
+
+    VTK renders in single precision: coordinates near 1e299 (valid for splinecad)
+    overflow it and crash the process, tiny ones collapse.  The picture, which
+    has no axes, is the same for any similar copy.
+    """
+    from .errors import NonFiniteError
+
+    if not np.isfinite(pts).all():
+        raise NonFiniteError(
+            "render_curve: the curve evaluates to non-finite points; it cannot be drawn"
+        )
+    every = np.concatenate([pts] + [o for o in others if o.size])
+    lo, hi = every.min(axis=0), every.max(axis=0)
+    centre = lo * 0.5 + hi * 0.5                      # halves: no overflow
+    e = exponent(hi * 0.5 - lo * 0.5)
+    return [np.ldexp(a * 0.5 - centre * 0.5, -e) for a in (pts, *others)]
 
 
 def render_curve(curve: BSplineCurve, *, window_size: tuple[int, int] = (640, 480),
@@ -103,6 +124,7 @@ def render_curve(curve: BSplineCurve, *, window_size: tuple[int, int] = (640, 48
     distinct = np.unique(curve.knots)
     distinct = distinct[(distinct >= a) & (distinct <= b)]
     knots_xyz = pad(curve(distinct))
+    pts, ctrl, knots_xyz = _render_frame(pts, ctrl, knots_xyz)
     plotter = pv.Plotter(off_screen=True, window_size=list(window_size))
     plotter.set_background("white")  # type: ignore[arg-type]
     plotter.add_mesh(pv.lines_from_points(pts), color="black", line_width=3)

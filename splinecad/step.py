@@ -443,6 +443,8 @@ def read_step(path: str | os.PathLike[str], *, periodic: bool = True,
     from OCP.IFSelect import IFSelect_ReturnStatus
     from OCP.STEPControl import STEPControl_Reader
 
+    if not isinstance(path, (str, os.PathLike)):
+        raise StepFileError(f"path must be a str or os.PathLike, got {type(path).__name__}")
     src = Path(path)
     if not src.is_file():
         raise StepFileError(f"STEP file {str(src)!r} does not exist or is not a file")

@@ -258,3 +258,34 @@ def test_bad_input():
         join(flat, BezierCurve([[1, 0], [2, 0]]), "G2")  # type: ignore[arg-type]
     with pytest.raises(SplineError, match="ratio"):
         join(flat, BezierCurve([[1, 0], [2, 0]]), "G0", ratio=2.0)
+
+
+# -- magnitudes far from 1 (issue 10) ------------------------------------------------------
+@pytest.mark.parametrize("s", [1e-300, 1e-200, 1.0, 1e200, 1e300])
+def test_g1_join_at_any_magnitude(s):
+    # the legs were normalised with np.linalg.norm: inf / inf = NaN above 1e154
+    a = BezierCurve(np.array([[0, 0], [1, 1], [2, 0]]) * s)
+    b = BezierCurve(np.array([[3, 1], [4, 0], [5, 1]]) * s)
+    j = join(a, b, "G1")
+    q = j.control_points
+    assert np.isfinite(q).all() and (q[0] == a.control_points[-1]).all()
+    leg = (q[1] - q[0]) / s
+    assert np.allclose(leg / np.hypot(*leg), [1 / np.sqrt(2), -1 / np.sqrt(2)], rtol=1e-15)
+    assert np.isclose(np.hypot(*leg), np.sqrt(2), rtol=1e-15)   # second's leg length kept
+    assert join_continuity(a, j).geometric >= 1
+
+
+def test_join_of_opposite_huge_legs():
+    big = 1e308
+    a = BezierCurve([[-big, 0.0], [big, 0.0]])          # the leg 2e308 overflows
+    b = BezierCurve([[big, 0.0], [big, 1.0], [0.0, 1.0]])
+    q = join(a, b, "G1").control_points
+    assert q[1].tolist() == [big, 0.0]   # big + 1 along the unit leg
+    with pytest.raises(NonFiniteError, match="leaves the float range"):
+        join(a, b, "C1")     # the C1 leg (derivative ratio) is beyond the float range
+
+
+def test_equal_curves_hash_equally_with_signed_zeros():
+    a = BezierCurve([[0.0, 1.0], [1.0, 0.0]])
+    b = BezierCurve([[-0.0, 1.0], [1.0, -0.0]], interval=(-0.0, 1.0))
+    assert a == b and hash(a) == hash(b)

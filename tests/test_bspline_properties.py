@@ -278,3 +278,11 @@ def test_size_saturates_beyond_the_float_range():
     c = BSplineCurve([[-big, -big], [big, big]], [0, 0, 1, 1], 1)
     assert c.size == big  # the diagonal is 2.8 * big: reported as the largest float
     assert BSplineCurve([[0.0], [5e-324]], [0, 0, 1, 1], 1).size == 5e-324
+
+
+def test_equal_curves_hash_equally_with_signed_zeros():
+    a = BSplineCurve([[0.0], [1.0]], [0.0, 0.0, 1.0, 1.0], 1)
+    b = BSplineCurve([[-0.0], [1.0]], [-0.0, -0.0, 1.0, 1.0], 1)
+    assert a == b and hash(a) == hash(b) and len({a, b}) == 1
+    w = BSplineCurve([[0.0], [1.0]], [0.0, 0.0, 1.0, 1.0], 1, weights=[1.0, 2.0])
+    assert w != a and hash(w) != hash(a)

@@ -173,3 +173,19 @@ def test_bad_input():
         cardinal_spline(pts, parameters=[0, 1, 2], closed=True)
     with pytest.raises(NonFiniteError, match=r"points\[2, 1\] = inf"):
         cardinal_spline([[0.0, 0.0], [1.0, 1.0], [2.0, np.inf]])
+
+
+# -- magnitudes far from 1 (issue 10) ------------------------------------------------------
+@pytest.mark.parametrize("s", [1e-200, 1e200])
+@pytest.mark.parametrize("closed", [False, True])
+def test_chord_parameters_at_any_magnitude(s, closed):
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 1.0], [2.5, 3.0]]) * s
+    c = cardinal_spline(pts, parameters="chord", closed=closed)
+    t = point_parameters(pts, "chord", closed=closed)
+    assert np.isfinite(c.control_points).all()
+    assert np.abs(c(t[: len(pts)]) - pts).max() <= 1e-14 * s
+
+
+def test_chord_parameters_that_do_not_grow_are_refused():
+    with pytest.raises(ParameterError, match="do not increase"):
+        cardinal_spline([[0, 0], [1e17, 0], [1e17, 1], [1e17, 2]], parameters="chord")

@@ -17,7 +17,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from splinecad import BSplineCurve, knots
+from splinecad import BezierCurve, BSplineCurve, basis, continuity_at, hermite, knots
 from splinecad import strategies as sst
 from splinecad.errors import (
     DegreeError,
@@ -323,3 +323,71 @@ def test_failed_calls_leave_inputs_untouched():
     with pytest.raises(DomainError):
         CUBIC(t)
     assert np.array_equal(t, [0.2, 3.0])
+
+
+# -- escaped exceptions and accepted bad input found by fuzzing (issue 10) ------------------
+K7 = [0, 0, 0, 1, 2, 2, 2]
+
+
+@pytest.mark.parametrize("call, exc, fragment", [
+    (lambda: knots.uniform(None, 3), InputTypeError, "n_control must be an integer, got None"),
+    (lambda: knots.uniform(float("nan"), 3), InputTypeError, "n_control"),
+    (lambda: knots.clamped_uniform(float("inf"), 3), InputTypeError, "n_control"),
+    (lambda: knots.uniform(5, 2, (0, 1, 2)), DomainError, "(start, end) pair"),
+    (lambda: knots.uniform(5, 2, None), InputTypeError, "domain"),
+    (lambda: knots.find_span(K7, 2, "abc"), InputTypeError, "u must be numeric"),
+    (lambda: knots.find_span(K7, 2, [0.5], side="LEFT"), SplineError, "'LEFT'"),
+    (lambda: knots.find_span(K7, 2, [float("nan")]), NonFiniteError, "u[0] = nan"),
+    (lambda: knots.find_span(K7[::-1], 2, [0.5]), KnotVectorError, "non-decreasing"),
+    (lambda: knots.from_multiplicities([0, 1], [2.5, 2]), KnotVectorError, "mults[0] = 2.5"),
+    (lambda: knots.from_multiplicities([1, 0], [2, 2]), KnotVectorError, "distinct[1] = 0"),
+    (lambda: knots.from_multiplicities([0, 1], ["a", "b"]), InputTypeError, "mults"),
+    (lambda: basis.basis_functions(K7, 2, [-1], [0.5]), DomainError, "span[0] = -1"),
+    (lambda: basis.basis_functions(K7, 2, [9], [0.5]), DomainError, "span[0] = 9"),
+    (lambda: basis.basis_functions(K7, 2, [2.5], [0.5]), InputTypeError, "span"),
+    (lambda: basis.basis_functions([0, 0, 0, 1, 1, 1, 2, 2, 2], 2, [3], [0.5]), DomainError,
+     "empty span"),
+    (lambda: basis.cox_de_boor(K7, 0, 2, float("nan")), NonFiniteError, "t must be finite"),
+    (lambda: basis.cox_de_boor(K7, 0, 2, "0.5"), InputTypeError, "t must be a real number"),
+    (lambda: basis.cox_de_boor(K7, 0, -1, 0.5), SplineError, "degree must be >= 0, got -1"),
+    (lambda: basis.cox_de_boor(K7, 0, 2.7, 0.5), InputTypeError, "degree"),
+    (lambda: basis.design_matrix(K7, 2, [0.5], side="LEFT"), SplineError, "'LEFT'"),
+    (lambda: CUBIC.split(None), InputTypeError, "u must be a real number, got None"),
+    (lambda: CUBIC.split(0.5 + 0j), InputTypeError, "u must be a real number"),
+    (lambda: CUBIC.split(np.array([0.2, 0.4])), InputTypeError, "shape (2,)"),
+    (lambda: CUBIC.split("0.5"), InputTypeError, "u must be a real number, got '0.5'"),
+    (lambda: CUBIC.insert_knot("0.5"), InputTypeError, "u must be a real number, got '0.5'"),
+    (lambda: CUBIC.refine([0.5, 5.0]), DomainError, "new_knots[1] = 5 lies outside"),
+    (lambda: continuity_at(CUBIC, None), InputTypeError, "u must be a real number"),
+    (lambda: continuity_at(CUBIC, "0.5"), InputTypeError, "u must be a real number"),
+    (lambda: continuity_at(CUBIC, 0.5, tol="x"), InputTypeError, "tol must be a real number"),
+    (lambda: BezierCurve.from_bspline("x"), InputTypeError, "needs a BSplineCurve, got str"),
+    (lambda: BezierCurve([[0, 0], [1, 1]]).subdivide(None), InputTypeError, "t must be a real"),
+    (lambda: BezierCurve([[0, 0], [1, 1]]).subdivide("0.5"), InputTypeError, "t must be a real"),
+    (lambda: BSplineCurve.closed([[1, 0], [0, 1], [-1, 0], [0, -1]], 2, knots=[]),
+     KnotVectorError, "one period"),
+    (lambda: hermite.blending_functions([0.5e-110], 0.0, 1e-110, n=3), NonFiniteError,
+     "beyond the float range"),
+    (lambda: hermite.blending_functions([0.5], "0", 1.0), InputTypeError, "t0"),
+])
+def test_fuzzed_bad_input_raises_its_spline_error(call, exc, fragment):
+    with raises(exc, fragment):
+        call()
+
+
+def test_read_step_of_none():
+    pytest.importorskip("OCP")
+    from splinecad import step
+    from splinecad.errors import StepFileError
+
+    with raises(StepFileError, "path must be a str or os.PathLike, got NoneType"):
+        step.read_step(None)
+
+
+def test_valid_calls_next_to_the_refused_ones():
+    # the same functions accept what is valid: whole floats, 0-d arrays, NumPy scalars
+    assert knots.uniform(5.0, 2).size == 8
+    assert knots.from_multiplicities([0, 1], [2.0, 2]).tolist() == [0, 0, 1, 1]
+    assert CUBIC.split(np.float32(0.5))[0].domain == (0.0, 0.5)
+    assert CUBIC.insert_knot(np.array(0.25)).n_control == 5
+    assert knots.validate([0, 0, 1, 1], 1, 2) is None   # a list is a knot vector too

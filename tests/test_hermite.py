@@ -173,3 +173,29 @@ def test_bad_input():
 
     with pytest.raises(DomainError, match="t = 2 lies outside"):
         seg(2.0)
+
+
+# -- extreme inputs (issue 10) ------------------------------------------------------------
+def test_parameters_closer_than_min_gap_are_refused():
+    with pytest.raises(ParameterError, match="closer than the smallest normal float"):
+        hermite_spline([[0.0], [1.0], [2.0]], [[1.0], [1.0], [1.0]], [0.0, 5e-324, 1e-323])
+
+
+@pytest.mark.parametrize("dt", [1e-110, 1e-300, 1e200, 1e300])
+def test_blending_functions_on_tiny_and_huge_intervals(dt):
+    # the powers dt**3 under- or overflowed: NaN terms, ZeroDivisionError, OverflowError
+    got = blending_functions([0.0, 0.5 * dt, dt], 0.0, dt)
+    tau = np.array([0.0, 0.5, 1.0])
+    want = np.stack([2 * tau**3 - 3 * tau**2 + 1, -2 * tau**3 + 3 * tau**2,
+                     dt * (tau**3 - 2 * tau**2 + tau), dt * (tau**3 - tau**2)], axis=-1)
+    assert np.allclose(got, want, rtol=1e-15, atol=0)
+    seg = HermiteSegment([0.0], [1.0], [0.0], [0.0], t1=dt)
+    assert abs(float(seg(0.5 * dt)[0]) - 0.5) <= 1e-15
+
+
+def test_hermite_segment_equality_and_hash():
+    a = HermiteSegment([0.0, 1.0], [1.0, 0.0], [1.0, 1.0], [0.0, -1.0], t0=0.0, t1=2.0)
+    b = HermiteSegment([-0.0, 1.0], [1.0, 0.0], [1.0, 1.0], [0.0, -1.0], t0=-0.0, t1=2.0)
+    c = HermiteSegment([0.0, 1.0], [1.0, 0.0], [1.0, 1.0], [0.0, -1.0], t0=0.0, t1=3.0)
+    assert a == b and hash(a) == hash(b) and len({a, b}) == 1
+    assert a != c and a != "segment"

@@ -479,3 +479,61 @@ def test_bad_parameters_and_ends():
         interpolate_cubic(pts, end="cubic")
     with pytest.raises(InterpolationError, match="both ends"):
         interpolate_cubic(pts, end=("periodic", "natural"))
+
+
+# -- magnitudes far from 1 (issue 10) ------------------------------------------------------
+@pytest.mark.parametrize("s", [1e-300, 1e-200, 1e200, 1e300])
+def test_chord_parameters_at_any_magnitude(s):
+    # chord lengths from squares overflowed (NaN curve) or underflowed (false zero chord)
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 1.0], [2.5, 3.0]]) * s
+    for end in ("natural", "not-a-knot"):
+        c = interpolate_cubic(pts, end=end)
+        t = point_parameters(pts)
+        assert np.isfinite(c.control_points).all()
+        assert np.abs(c(t) - pts).max() <= 1e-14 * s
+    ref = interpolate_cubic(pts / s)
+    assert np.allclose(interpolate_cubic(pts).control_points / s, ref.control_points,
+                       rtol=1e-14, atol=1e-14)
+
+
+def test_interpolation_is_invariant_under_power_of_two_scaling():
+    # parameters (and coordinates) are computed with exact power-of-two scalings:
+    # a scaled problem gives the scaled answer bit for bit
+    rng = np.random.default_rng(11)
+    pts = rng.normal(size=(9, 3))
+    t = np.cumsum(rng.uniform(0.1, 2, 9))
+    base = interpolate_cubic(pts, parameters=t, end="not-a-knot")
+    for e in (-900, -40, 40, 900):
+        c = interpolate_cubic(pts, parameters=np.ldexp(t, e), end="not-a-knot")
+        assert np.array_equal(c.control_points, base.control_points)
+    tans = [rng.normal(size=3), rng.normal(size=3)]
+    base = interpolate_cubic(pts, parameters=t, end="clamped", tangents=tans)
+    c = interpolate_cubic(pts, parameters=np.ldexp(t, 600), end="clamped",
+                          tangents=[np.ldexp(v, -600) for v in tans])
+    assert np.array_equal(c.control_points, base.control_points)
+
+
+def test_periodic_fit_with_steps_whose_products_overflow():
+    pts = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]
+    t = [0.0, 1e160, 2e160, 4e160]
+    c = interpolate_cubic(pts, parameters=t, end="periodic")
+    assert np.abs(c(t[:3]) - pts).max() <= 1e-14
+    # a period so long that the knots one period away round together: refused
+    with pytest.raises(ParameterError, match="too long for the knot spacing"):
+        interpolate_cubic(pts, parameters=[0, 1e160, 2e160, 1e300], end="periodic")
+
+
+def test_chord_parameters_that_do_not_grow_in_floating_point():
+    # a chord of 1 after 1e17: equal parameters (LinAlgError from LAPACK before)
+    with pytest.raises(ParameterError, match="do not increase from points\\[1\\] to points\\[2\\]"):
+        interpolate_cubic([[0, 0], [1e17, 0], [1e17, 1], [1e17, 2]])
+    c = interpolate_cubic([[0, 0], [1e17, 0], [1e17, 1], [1e17, 2]], parameters="uniform")
+    assert np.abs(c([0, 1, 2, 3]) - [[0, 0], [1e17, 0], [1e17, 1], [1e17, 2]]).max() <= 64
+
+
+def test_coordinates_near_the_float_limit():
+    big = 1e308
+    pts = np.array([[-big, 0.0], [0.0, big], [big, 0.0], [0.0, -big]])
+    c = interpolate_cubic(pts, parameters="uniform")
+    assert np.isfinite(c.control_points).all()
+    assert np.abs(c([0.0, 1.0, 2.0, 3.0]) - pts).max() <= 1e-15 * big * 4

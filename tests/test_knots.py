@@ -175,3 +175,43 @@ def test_knot_strategies_deliver_their_kind(case, data):
         assert gaps.min() <= 2e-9 * (b - a)
     else:
         assert gaps.max() <= 4.0 * gaps.min() * (1 + 1e-9)
+
+
+# -- extreme domains (issue 10) ----------------------------------------------------------
+def test_a_domain_too_narrow_for_distinct_knots_is_refused():
+    import pytest
+
+    from splinecad import BSplineCurve
+    from splinecad.errors import DomainError
+
+    for fn in (knots.uniform, knots.clamped_uniform):
+        with pytest.raises(DomainError, match="too narrow for 997 knot spans"):
+            fn(1000, 3, (1e16, 1e16 + 64))
+        k = fn(20, 3, (1e16, 1e16 + 64))   # 17 spans of 4 ulps: distinct, accepted
+        BSplineCurve(np.zeros((20, 1)), k, 3)
+
+
+def test_a_domain_wider_than_the_float_range():
+    big = float(np.finfo(float).max)
+    k = knots.clamped_uniform(5, 2, (-big, big))
+    assert np.isfinite(k).all() and k[0] == -big and k[-1] == big and (np.diff(k) >= 0).all()
+    assert np.allclose(k[2:6] / big, [-1, -1 / 3, 1 / 3, 1], rtol=1e-15, atol=0)
+    import pytest
+
+    from splinecad.errors import DomainError
+
+    with pytest.raises(DomainError, match="leave the float range"):
+        knots.uniform(5, 2, (-big, big))   # the knots beyond the ends would overflow
+    assert np.isfinite(knots.uniform(5, 2, (-big / 4, big / 4))).all()
+
+
+def test_a_period_far_longer_than_the_knot_spacing_is_refused():
+    import pytest
+
+    from splinecad import BSplineCurve
+    from splinecad.errors import KnotVectorError
+
+    ctrl = [[1, 0], [0, 1], [-1, 0], [0, -1]]
+    with pytest.raises(KnotVectorError, match="too long for the knot spacing"):
+        BSplineCurve.closed(ctrl, 2, knots=[0, 0.5, 1, 2, 1e20])   # 0.5 - 1e20 == 1 - 1e20
+    assert BSplineCurve.closed(ctrl, 2, knots=[0, 0.5, 1, 2, 1e15]).is_periodic

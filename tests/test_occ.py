@@ -498,3 +498,27 @@ def test_increase_degree_of_a_point_curve() -> None:
     c = BSplineCurve.closed([[0.3, 0.3, 0.3]] * 6, 5)
     r = occ.occ_increase_degree(c, 6)
     assert np.abs(r(np.linspace(0, 6, 13)) - 0.3).max() <= 1e-15
+
+
+def test_from_occ_of_a_periodic_curve_with_fewer_poles_than_degree_plus_one() -> None:
+    # OCCT builds it, but its own SetNotPeriodic raises Standard_OutOfRange on it
+    from OCP.Geom import Geom_BSplineCurve
+    from OCP.gp import gp_Pnt
+    from OCP.TColgp import TColgp_Array1OfPnt
+    from OCP.TColStd import TColStd_Array1OfInteger, TColStd_Array1OfReal
+
+    poles = TColgp_Array1OfPnt(1, 4)
+    for i, (x, y) in enumerate([(1, 0), (0, 1), (-1, 0), (0, -1)]):
+        poles.SetValue(i + 1, gp_Pnt(x, y, 0))
+    kn = TColStd_Array1OfReal(1, 3)
+    mu = TColStd_Array1OfInteger(1, 3)
+    for i, (k, m) in enumerate([(0.0, 1), (1.0, 3), (2.0, 1)]):
+        kn.SetValue(i + 1, k)
+        mu.SetValue(i + 1, m)
+    g = Geom_BSplineCurve(poles, kn, mu, 5, True)
+    c = occ.from_occ(g)
+    assert not c.is_periodic and c.is_clamped and c.degree == 5 and c.domain == (0.0, 2.0)
+    t = np.linspace(0.0, 2.0, 41)
+    want = np.array([[g.Value(float(u)).X(), g.Value(float(u)).Y(), g.Value(float(u)).Z()]
+                     for u in t])
+    assert np.abs(c(t) - want).max() <= 1e-14

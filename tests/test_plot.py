@@ -47,3 +47,24 @@ def test_import_is_light() -> None:
             "bad = [m for m in ('pyvista', 'matplotlib', 'vtk', 'OCP') if m in sys.modules]; "
             "sys.exit(bool(bad))")
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
+
+
+def test_render_curve_far_from_one_does_not_crash_vtk() -> None:
+    # coordinates ~1e299 (a valid quartic) killed the process inside VTK (SIGSEGV); the
+    # render is of a centred, scaled copy.  Each run in a child process.
+    code = (
+        "import sys, numpy as np\n"
+        "from splinecad import BSplineCurve, knots\n"
+        "from splinecad.plot import render_curve\n"
+        "P = np.array([[0.0, -2.2e299, -4.0e299], [5.4e297, 4.1e299, 7.7e299],"
+        " [-1.8e299, 0.0, -4.8e299], [-2.8e299, 0.0, 9.8e299], [0.0, 2.8e299, 0.0]])"
+        " * float(sys.argv[1])\n"
+        "c = BSplineCurve(P, knots.clamped_uniform(5, 4), 4)\n"
+        "png = render_curve(c, window_size=(120, 90))\n"
+        "print(png[:4] == b'\\x89PNG')\n"
+    )
+    for s in ("1", "1e-200", "1e-598"):
+        res = subprocess.run([sys.executable, "-c", code, s], capture_output=True, text=True,
+                             timeout=300)
+        assert res.returncode == 0, (s, res.returncode, res.stderr[-500:])
+        assert res.stdout.strip() == "True"
