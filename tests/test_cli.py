@@ -151,3 +151,18 @@ def test_step_audit_corpus_is_clean(tmp_path: Path, step_corpus: list[Path]) -> 
     code = main(["validate", *map(str, step_corpus), "--report", str(tmp_path / "r"),
                  "--no-progress"])
     assert code == 0
+
+
+def test_each_failure_is_pictured_in_the_report(tmp_path: Path,
+                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    def broken(ctx):  # type: ignore[no-untyped-def]
+        return CheckResult("eval-random", "fail", 1e-3, 1e-12, "injected", detail="injected")
+
+    monkeypatch.setitem(checks_mod.CHECKS, "eval-random", broken)
+    out = tmp_path / "r"
+    code = main(["validate", "--cases", "1", "--category", "bezier,clamped", "--jobs", "1",
+                 "--no-progress", "--report", str(out)])
+    assert code == 1
+    html = (out / "report.html").read_text()
+    assert html.count("alt='FAIL ") == 2  # bezier/0 and clamped/0
+    assert html.count("data:image/png;base64,") == 2 + 2 + 1  # failures, categories, strip

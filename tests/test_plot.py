@@ -47,3 +47,68 @@ def test_import_is_light() -> None:
             "bad = [m for m in ('pyvista', 'matplotlib', 'vtk', 'OCP') if m in sys.modules]; "
             "sys.exit(bool(bad))")
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
+
+
+def _axes(projection: str | None = None):  # type: ignore[no-untyped-def]
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure()
+    return fig, fig.add_subplot(1, 1, 1, projection=projection)
+
+
+def _legend(ax) -> list[str]:  # type: ignore[no-untyped-def]
+    leg = ax.get_legend()
+    assert leg is not None, "no legend"
+    return [t.get_text() for t in leg.get_texts()]
+
+
+def test_curves_draw_on_a_given_ax_with_a_legend() -> None:
+    import matplotlib.pyplot as plt
+
+    from splinecad.plot import plot_curve
+
+    c2 = BSplineCurve([[0, 0], [1, 2], [3, 2], [4, 0], [5, 1]], knots.clamped_uniform(5, 3), 3)
+    fig, ax = _axes()
+    assert render_curve(c2, ax=ax) is ax  # matplotlib instead of pyvista
+    assert _legend(ax) == ["curve", "control polygon", "knots"]
+    assert ax.get_xlabel() == "x" and ax.get_ylabel() == "y"
+    x0, x1 = ax.get_xlim()
+    assert x0 < 0 and x1 > 5 and (x1 - x0) < 5 * 1.5  # tight framing around the polygon
+    plt.close(fig)
+    c3 = BSplineCurve(np.random.default_rng(0).normal(size=(7, 3)), knots.uniform(7, 2), 2)
+    fig, ax = _axes("3d")
+    assert plot_curve(c3, ax=ax, label="mine") is ax
+    assert _legend(ax)[0] == "mine" and ax.get_zlabel() == "z"
+    plt.close(fig)
+
+
+def test_basis_and_errors_draw_on_a_given_ax() -> None:
+    import matplotlib.pyplot as plt
+
+    fig, ax = _axes()
+    assert plot_basis([0, 0, 0, 0, 0.5, 1, 1, 1, 1], 3, ax=ax) is ax
+    assert "knots" in _legend(ax) and ax.get_xlabel() == "u"
+    plt.close(fig)
+    fig, ax = _axes()
+    assert plot_errors(["a", "b"], [[1e-16, 0.0], [3e-15]], 1e-12, ax=ax) is ax
+    labels = _legend(ax)
+    assert "tolerance 1e-12" in labels and "exactly 0" in labels
+    ticks = [t.get_text() for t in ax.get_yticklabels()]
+    assert ticks[0] == "exact 0"  # zeros on their own labeled row, not pinned at 1e-18
+    assert ax.get_xlabel() == "check" and ax.get_ylabel() == "relative figure"
+    plt.close(fig)
+
+
+def test_pyvista_render_has_a_legend_and_a_tight_camera() -> None:
+    from PIL import Image
+
+    c = BSplineCurve([[0, 0], [10, 20], [30, 20], [40, 0]], knots.clamped_uniform(4, 3), 3)
+    png = render_curve(c, window_size=(320, 240), hulls=False)
+    with Image.open(io.BytesIO(png)) as im:
+        rgb = np.asarray(im.convert("RGB"), dtype=float)
+    dark = (rgb.sum(axis=-1) < 200)  # the black curve and the legend text
+    rows, cols = np.nonzero(dark)
+    assert cols.max() - cols.min() > 0.6 * 320  # the curve fills the frame

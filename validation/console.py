@@ -141,8 +141,8 @@ def legend(summary: dict[str, dict[str, Any]], checks: list[str], tolerance: flo
     style = table_style(summary, checks, width)
     fig = {"full": "'ok 4e-16'", "short": "'4e-16'", "exp": "'e-16' (order of magnitude)"}[style]
     text = (f"Legend: a cell is the worst relative figure over the category's cases, {fig};"
-            f" it passes at or below {tolerance:g} (relative to the curve's size or the"
-            f" derivative's magnitude). 0 = exact. FAIL/ERR: failed, listed below."
+            f" it passes at or below {_tolerance_text(summary, checks, tolerance, style)}."
+            f" 0 = exact. FAIL/ERR: failed, listed below."
             f" {'n/a' if style == 'full' else '-'} = does not apply. skip = a module is"
             " missing. OCCT's own errors are not in the table: see OCCT discrepancies.")
     out = textwrap.wrap(text, width)
@@ -152,6 +152,31 @@ def legend(summary: dict[str, dict[str, Any]], checks: list[str], tolerance: flo
         key = "Columns: " + ", ".join(f"{names[c]} {c}" for c in shown) + "."
         out += textwrap.wrap(key, width)
     return "\n".join(out)
+
+
+def _tolerance_text(summary: dict[str, dict[str, Any]], checks: list[str], tolerance: float,
+                    style: str) -> str:
+    """``1e-12``, or the exceptions (``0 for step``), or "its case's tolerance"."""
+    per: dict[str, set[float]] = {}
+    for cells in summary.values():
+        for c, cell in cells.items():
+            t = cell.get("tolerance")
+            if t is not None:
+                try:
+                    per.setdefault(c, set()).add(float(t))
+                except (TypeError, ValueError):
+                    pass
+    rel = "relative to the curve's size or the derivative's magnitude"
+    if any(len(v) > 1 for v in per.values()):
+        return f"its case's tolerance ({rel}; derived per case, see results.json)"
+    other: dict[float, list[str]] = {}
+    names = short_names([c for c in checks if c in per]) if style != "full" else {}
+    for c in checks:
+        if c in per and (t := next(iter(per[c]))) != tolerance:
+            other.setdefault(t, []).append(names.get(c, c))
+    rest = "".join(f"; {', '.join(cs)}: " + ("must be exact (0)" if t == 0 else f"{t:g}")
+                   for t, cs in other.items())
+    return f"{tolerance:g}, {rel}{rest}"
 
 
 def clip(line: str, width: int) -> str:
