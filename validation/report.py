@@ -10,10 +10,15 @@ status (``pass``, ``fail``, ``error``, ``n/a``, ``skip``), ``occt_discrepancies`
 ``index``, ``description``, ``curve`` (degree, n_control, dim, rational, periodic, clamped,
 domain, size), ``seconds`` and ``checks`` (each ``check``, ``status``, ``measured``,
 ``tolerance``, ``quantity``, ``count``, ``detail``, ``occt_discrepancy``, ``occt_figure``,
-``extra``).  An audit (``"kind": "audit"``) holds ``files``: each ``file``, ``status``
-("ok", "fail" or "error"), ``reason`` and ``curves`` (degree, poles, knots,
-multiplicities, rational, form, domain, size, continuity per knot, agreement per check,
-worst_agreement, warnings, status).
+``extra``); ``discrepancy_kinds``: the OCCT discrepancies grouped by kind (``kind``,
+``title``, ``explanation``, ``count``, ``worst``, ``items``, ``snippet``: the file name of
+the standalone OCP reproducer written next to results.json, ``snippet_source``);
+``without_occt`` and ``picture_problems``.  The folder is written in a staging folder
+and renamed into place at the end (:func:`staging_dir`, :func:`publish`).  An audit
+(``"kind": "audit"``) holds ``files``: each ``file``, ``status`` ("ok", "fail" or
+"error"), ``reason`` and ``curves`` (degree, poles, knots, multiplicities, rational,
+form, domain, size, continuity per knot, agreement per check, worst_agreement, warnings,
+status).
 """
 
 from __future__ import annotations
@@ -284,8 +289,11 @@ def write_html(folder: Path, payload: dict[str, Any], pictures: list[dict[str, A
                  " run.</p>")
     for k in kinds:
         parts.append(f"<h3>{esc(k['title'])} ({k['count']})</h3><p>{esc(k['explanation'])}</p>")
-        parts.append("<pre>" + esc("\n".join(f"{i['case']} [{i['check']}] {i['text']}"
-                                             for i in k["items"][:100])) + "</pre>")
+        lines = [f"{i['case']} [{i['check']}] {i['text']}" for i in k["items"][:300]]
+        parts.append("<pre>" + esc("\n".join(lines[:3])) + "</pre>")
+        if len(lines) > 3:
+            parts.append(f"<details><summary>all {k['count']} cases</summary><pre>"
+                         + esc("\n".join(lines[3:])) + "</pre></details>")
         if k.get("snippet_source"):
             parts.append(f"<p>Reproduce with OCP only: <code>python {esc(k['snippet'])}</code>"
                          "</p><details><summary>the script</summary><pre>"

@@ -249,7 +249,7 @@ def validate_battery(*, seed: int = 0, cases_per_category: int = DEFAULT_CASES,
         if pictures:
             pics, problems = report.make_pictures(cases, seed, checks, TOL, payload)
         payload["picture_problems"] = problems
-        report.write_json(staging, payload)
+        report.write_json(staging, {k: v for k, v in payload.items() if k != "viewer_curves"})
         report.write_html(staging, payload, pics)
         folder = report.publish(staging, report_dir)
     except BaseException:
