@@ -231,3 +231,13 @@ def test_mismatched_ocp_wheels_are_named(monkeypatch: pytest.MonkeyPatch) -> Non
     problem = runner.occt_problem()
     assert problem is not None and "7.9.3.1.1" in problem and "7.8.1.1" in problem
     assert "must be the same version" in problem
+
+
+def test_a_new_report_replaces_the_old_one_whole(tmp_path: Path) -> None:
+    report = tmp_path / "report"
+    report.mkdir()
+    (report / "stale.txt").write_text("from an older run")
+    assert main(["validate", *SMALL, "--category", "bezier", "--report", str(report)]) == 0
+    assert sorted(p.name for p in report.iterdir()) == ["report.html", "results.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]  # nothing left behind
+    assert oct(report.stat().st_mode & 0o777) != oct(0o700)  # not mkdtemp's private mode

@@ -76,8 +76,11 @@ def _dist_file(whl: zipfile.ZipFile, name: str) -> str:
 
 def test_wheel_holds_the_packages_and_nothing_else(wheel: zipfile.ZipFile) -> None:
     names = set(wheel.namelist())
-    for pkg in ("splinecad", "validation", "validation/checks"):
-        tracked = {str(p.relative_to(ROOT)) for p in (ROOT / pkg).glob("*.py")}
+    packages = [p.parent for top in ("splinecad", "validation")
+                for p in (ROOT / top).rglob("__init__.py")]
+    assert len(packages) >= 3
+    for pkg in packages:
+        tracked = {str(p.relative_to(ROOT)) for p in pkg.glob("*.py")}
         assert tracked and tracked <= names, sorted(tracked - names)
     assert "splinecad/py.typed" in names
     tops = {n.split("/")[0] for n in names}

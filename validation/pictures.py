@@ -55,6 +55,7 @@ def _zoom_picture(curve: Any, title: str, tolerance: float, *, u_star: float | N
     diff = _occ_difference(curve, u)
     if u_star is None:
         u_star = float(u[int(np.argmax(diff))]) if diff is not None else (a + b) / 2
+    u_star = min(max(float(u_star), a), b)
     plot_curve(curve, ax=left, title=title)
     p = curve(u_star)
     if curve.dim > 1:
@@ -178,6 +179,20 @@ def _strip_picture(cases: list[dict[str, Any]], checks: list[str], tolerance: fl
     return _png(fig)
 
 
+def _parameter_of(result: dict[str, Any]) -> float | None:
+    """Where a check saw its worst figure, when it says (``extra["u"]`` or ``["parameter"]``);
+    otherwise the picture zooms where OCCT and splinecad differ most."""
+    extra = result.get("extra") or {}
+    for key in ("u", "parameter", "worst_u"):
+        try:
+            v = float(extra[key])
+        except (KeyError, TypeError, ValueError):
+            continue
+        if math.isfinite(v):
+            return v
+    return None
+
+
 def make_pictures(cases: list[dict[str, Any]], seed: int, checks: list[str], tolerance: float,
                   payload: dict[str, Any]) -> tuple[list[dict[str, Any]], list[str]]:
     """All the report's pictures and the problems met drawing them."""
@@ -204,12 +219,13 @@ def make_pictures(cases: list[dict[str, Any]], seed: int, checks: list[str], tol
     for cat, name in first.items():
         add("category", f"{cat}: {name}", lambda name=name: _category_picture(
             make_case(name, seed)))
+    where = {(c["name"], r["check"]): _parameter_of(r) for c in cases for r in c["checks"]}
     for item in payload.get("failures", [])[:MAX_FAILURE_PICTURES]:
         name = item["case"]
         add("failure", f"FAIL {name} [{item['check']}]",
             lambda name=name, item=item: _zoom_picture(
                 make_case(name, seed).curve, f"FAIL {name} [{item['check']}]", tolerance,
-                note=item["text"][:70]))
+                u_star=where.get((name, item["check"])), note=item["text"][:70]))
     for k in payload.get("discrepancy_kinds", []):
         w = k["worst"]
         title = f"{k['title']}: {w['case']} [{w['check']}]"
