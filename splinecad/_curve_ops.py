@@ -213,7 +213,33 @@ class CurveOperations:
         curve = self._self() if (self._periodic or self.is_clamped) else self.clamped()
         for _ in range(times):
             curve = curve._elevate_once()
+        if times and self._periodic and not self._exact_seam():
+            self._check_same_curve(curve, "elevate_degree")
         return _checked(curve, "elevate_degree") if times else curve
+
+    def _exact_seam(self) -> bool:
+        """True when the seam knots one period apart are exactly a period apart in floats."""
+        tau = self._period_knots
+        assert tau is not None
+        period = float(tau[-1] - tau[0])
+        return bool(tau[0] + period == tau[-1] and tau[-1] - period == tau[0])
+
+    def _check_same_curve(self, other: BSplineCurve, what: str) -> None:
+        """Raise SplineError when ``other`` is not this curve (to 1e-9 of its size)."""
+        from ._scale import magnitude
+
+        a, b = self.domain
+        k = self._knots
+        t = np.unique(np.concatenate([k[(k >= a) & (k <= b)], np.linspace(a, b, 65)]))
+        dev = float(np.abs(other(t) - self._self()(t)).max())
+        tol = 1e-9 * self._self().size + 64 * np.finfo(float).eps * magnitude(self._ctrl)
+        if not dev <= tol:
+            raise SplineError(
+                f"{what} cannot keep this closed curve: its seam knots {fmt(a)} and {fmt(b)}"
+                f" are not exactly one period ({fmt(b - a)}) apart in floating point, and the"
+                f" result would be off by {fmt(dev)}; use clamped().{what}(...) or shift the"
+                " knots so that the seam is near 0"
+            )
 
     def _check_elevation_work(self, times: int) -> None:
         """Refuse an elevation that would take far too long (see ELEVATE_WORK_LIMIT)."""

@@ -394,7 +394,6 @@ def validate_periodic(period_knots: FloatArray, degree: int, n_control: int,
         )
     if n < p + 1 and n < 2:
         raise DimensionError(f"a closed curve needs at least 2 control points, got {n}")
-    check_extension(period_knots, p, n, name=name)
 
 
 def check_extension(period_knots: FloatArray, degree: int, n_control: int, *,

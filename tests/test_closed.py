@@ -212,3 +212,21 @@ def test_uniform_closed_curve_is_shift_invariant(degree):
 
 def sample(curve: BSplineCurve, count: int = 20) -> np.ndarray:
     return knots_and_random(curve, count, 3)
+
+
+def test_elevate_degree_with_an_inexact_seam_never_moves_the_curve():
+    # seam -1 and a period of 5e16: -1 + period == period in floats; elevating twice moved
+    # the curve by 12.6 (size 2).  Now: exact where it can be, else a SplineError
+    from splinecad.errors import SplineError
+
+    P = np.random.default_rng(0).uniform(-1, 1, (7, 1))
+    for s in (1e3, 1e16, 1e20):
+        c = BSplineCurve.closed(P, 3, knots=[-1, -1, s, s, 2 * s, 3 * s, 4 * s, 5 * s, 5 * s])
+        t = np.linspace(*c.domain, 400)[:-1]
+        for times in (1, 2, 3):
+            try:
+                e = c.elevate_degree(times)
+            except SplineError as exc:
+                assert s > 1e3 and "not exactly one period" in str(exc)
+                continue
+            assert np.abs(e(t) - c(t)).max() <= 1e-14

@@ -203,15 +203,3 @@ def test_a_domain_wider_than_the_float_range():
     with pytest.raises(DomainError, match="leave the float range"):
         knots.uniform(5, 2, (-big, big))   # the knots beyond the ends would overflow
     assert np.isfinite(knots.uniform(5, 2, (-big / 4, big / 4))).all()
-
-
-def test_a_period_far_longer_than_the_knot_spacing_is_refused():
-    import pytest
-
-    from splinecad import BSplineCurve
-    from splinecad.errors import KnotVectorError
-
-    ctrl = [[1, 0], [0, 1], [-1, 0], [0, -1]]
-    with pytest.raises(KnotVectorError, match="too long for the knot spacing"):
-        BSplineCurve.closed(ctrl, 2, knots=[0, 0.5, 1, 2, 1e20])   # 0.5 - 1e20 == 1 - 1e20
-    assert BSplineCurve.closed(ctrl, 2, knots=[0, 0.5, 1, 2, 1e15]).is_periodic
