@@ -1,32 +1,60 @@
 """Compiled evaluation kernels (numba), private.
 
-Two paths, both exact to rounding:
+One evaluation form for every degree, accurate to rounding of the data's own
+scale (see ``benchmarks/bench_accuracy.py``) and safe over the whole float
+range:
 
-* ``_deboor_chunk``: per parameter, find the span, build the basis functions
-  (The NURBS Book A2.2) and, for derivatives, the derivative control points
-  from differences (eq. 3.8), and combine the ``degree + 1`` active control
-  points.  Works for any degree.  Rational curves are taken in homogeneous
-  form about each span's first control point and divided by A4.2.
-* ``_horner_chunk``: each non-empty span is converted once into a polynomial in the
-  local variable ``s = (u - u_i) / h_i`` on [0, 1]; evaluation is then a
-  Horner loop.  Used for low degrees, where the power basis on [0, 1] loses
-  nothing measurable (its coefficients stay within a small factor of the
-  control polygon's size).
+* **Per span, once per curve** (:func:`prepare_spans`): the span's ``p + 1``
+  active control points (for a rational curve homogeneous, ``((P - P_o) w, w)``
+  about the span's first control point ``P_o``) and their differences of every
+  order ``k <= K`` (The NURBS Book eq. 3.8, A3.3),
+  ``P^(k)_r = (p - k + 1) (P^(k-1)_{r+1} - P^(k-1)_r) / (t_{s+r+1} - t_{s-p+r+k})``,
+  stored in *exactly scaled units*: each coordinate divided by a power of two
+  ``2^a`` (per span and coordinate: its largest entry in [0.5, 1)), the weights
+  by a power of two (the span's largest in [0.5, 1)) and the parameter by
+  ``tau = 2^e >= h`` (the span's width rounded up to a power of two, so every
+  knot difference above is at least tau / 2 and the differences stay within
+  (2p)^k of the points).  The k-th derivative is then
+  ``sum_r N_{r,p-k}(u) P^(k)_r`` times ``2^(a - k e)``, a power of two applied
+  last: no intermediate step overflows or underflows for coordinates, weights
+  and knot gaps anywhere in the float range (knots beyond 2^1000 in magnitude
+  are scaled by a power of two too).
+* **Per parameter** (``_eval_chunk``): the span (searched with a hint: sorted
+  parameters cost O(1) each, unsorted ones O(log n)), the basis-function
+  triangle (A2.2, every degree at once) at ``u`` itself (``u - t_j`` and
+  ``t_j - u`` taken directly, never through a rounded local ``s``), one
+  non-negative combination per order, and for a rational curve the quotient
+  rule (A4.2) in the scaled units.  Orders above the degree of a polynomial
+  curve are exact zeros; every order costs O(p dim).
 
-Spans are searched with a hint (the previous parameter's span), so sorted
-parameters cost O(1) each and unsorted ones O(log n).  Kernels compile lazily
-on first use and are cached on disk; they release the GIL, and large calls run
-in contiguous chunks on a small thread pool.
+The per-span power basis (Horner in ``s = (u - u_i) / h``) that this replaced
+was faster for low degrees but lost far more than rounding: ``P / h^k``
+underflowed, ``s`` rounded next to short spans, and rational spans with very
+different weights cancelled; ``benchmarks/_power_basis.py`` keeps it for the
+side-by-side measurements.
+
+Kernels compile lazily on first use and are cached on disk; they release the
+GIL, and large calls run in contiguous chunks on a small thread pool.
 """
 
 from __future__ import annotations
 
+import math
 import os
 import threading
 from concurrent.futures import ThreadPoolExecutor
+from typing import Any, NamedTuple
 
 import numba as nb
 import numpy as np
+
+#: Knot vectors reaching beyond this magnitude are evaluated with knots and
+#: parameters scaled by an exact power of two (knot differences could overflow).
+KNOT_SCALE_LIMIT = 2.0 ** 1000
+
+#: Points of polynomial curves up to this degree use the centred power form
+#: (Horner): as accurate as the basis-function form there and faster.
+TAYLOR_MAX_DEGREE = 5
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
@@ -99,203 +127,284 @@ def _basis0(knots, p, span, u, left, right, nvals):
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def _local_points(ctrl, wts, p, span, rational, lh):
-    """The span's p + 1 control points; for a rational curve in homogeneous
-    form about the span's first control point (a local origin, so that
-    rational derivatives do not lose accuracy far from the global origin)."""
-    dim = ctrl.shape[1]
-    o = span - p
-    for r in range(p + 1):
-        if rational:
-            w = wts[o + r]
-            for c in range(dim):
-                lh[r, c] = (ctrl[o + r, c] - ctrl[o, c]) * w
-            lh[r, dim] = w
-        else:
-            for c in range(dim):
-                lh[r, c] = ctrl[o + r, c]
+def _prepare_spans(knots, bpidx, ctrl, wts, p, K, kexp, loc, aexp, texp, origin):
+    """Fill the scaled differenced control points of every span (see the module doc).
 
-
-@nb.njit(cache=True, nogil=True, error_model="numpy")
-def _local_derivatives(knots, p, span, x, ndp, lh, ndu, lft, rgt, nvals, pk, hd):
-    """hd[k] = k-th derivative (k <= ndp <= p) at x of sum_r N_{span-p+r} lh[r].
-
-    Orders >= 1 use derivative control points built from differences
-    (The NURBS Book eq. 3.8, A3.3), evaluated with the lower-degree basis
-    functions of the A2.2 triangle: no cancellation of large coordinates.
+    loc[i, k, r, c]: order k, r = 0..p-k, c < dim coordinates (homogeneous
+    ones for a rational curve) and c = dim the weight; aexp[i, c] the
+    coordinate exponents; texp[i] = e + kexp with tau = 2^e in scaled knot units.
     """
-    D = lh.shape[1]
-    if ndp == 0:
-        _basis0(knots, p, span, x, lft, rgt, nvals)
-        for c in range(D):
-            acc = 0.0
-            for r in range(p + 1):
-                acc += nvals[r] * lh[r, c]
-            hd[0, c] = acc
-        return
-    _basis_triangle(knots, p, span, x, ndu, lft, rgt)
-    for r in range(p + 1):
-        for c in range(D):
-            pk[0, r, c] = lh[r, c]
-    for k in range(1, ndp + 1):
-        for r in range(p - k + 1):
-            f = (p - k + 1) / (knots[span + r + 1] - knots[span - p + r + k])
-            for c in range(D):
-                pk[k, r, c] = f * (pk[k - 1, r + 1, c] - pk[k - 1, r, c])
-    for k in range(ndp + 1):
-        q = p - k
-        for c in range(D):
-            acc = 0.0
-            for r in range(q + 1):
-                acc += ndu[r, q] * pk[k, r, c]
-            hd[k, c] = acc
-
-
-@nb.njit(cache=True, nogil=True, error_model="numpy")
-def _finish(hd, nd, rational, origin, binom, out, j):
-    """out[j, 0..nd] from homogeneous derivatives hd (A4.2 for rational curves)."""
-    dim = out.shape[2]
-    if rational:
-        w0 = hd[0, dim]
-        for k in range(nd + 1):
-            for c in range(dim):
-                v = hd[k, c]
-                for i in range(1, k + 1):
-                    v -= binom[k, i] * hd[i, dim] * out[j, k - i, c]
-                out[j, k, c] = v / w0
-        for c in range(dim):
-            out[j, 0, c] += origin[c]
-    else:
-        for k in range(nd + 1):
-            for c in range(dim):
-                out[j, k, c] = hd[k, c]
-
-
-@nb.njit(cache=True, nogil=True, error_model="numpy")
-def _deboor_chunk(knots, bp, bpidx, ctrl, wts, p, u, nd, left_side, binom, out, start, stop):
-    """General kernel on u[start:stop] -> out[j, 0..nd, :dim] (any degree)."""
     dim = ctrl.shape[1]
     rational = wts.shape[0] > 0
-    D = dim + 1 if rational else dim
-    ndp = min(nd, p)
+    D = loc.shape[3]
+    for i in range(bpidx.shape[0]):
+        s = bpidx[i]
+        o = s - p
+        e = math.frexp(knots[s + 1] - knots[s])[1]  # h = m 2^e, m in [0.5, 1)
+        texp[i] = e + kexp
+        if rational:
+            wmax = 0.0
+            for r in range(p + 1):
+                wmax = max(wmax, wts[o + r])
+            b = math.frexp(wmax)[1]
+            for r in range(p + 1):
+                loc[i, 0, r, dim] = math.ldexp(wts[o + r], -b)
+            for c in range(dim):
+                po = ctrl[o, c]
+                origin[i, c] = po
+                shift = 0
+                dmax = 0.0
+                for r in range(p + 1):
+                    dmax = max(dmax, abs(ctrl[o + r, c] - po))
+                if not dmax < np.inf:  # the difference overflows: take halves
+                    shift = 1
+                    dmax = 0.0
+                    for r in range(p + 1):
+                        dmax = max(dmax, abs(0.5 * ctrl[o + r, c] - 0.5 * po))
+                a = math.frexp(dmax)[1] + shift
+                aexp[i, c] = a
+                for r in range(p + 1):
+                    if shift:
+                        d = math.ldexp(0.5 * ctrl[o + r, c] - 0.5 * po, 1 - a)
+                    else:
+                        d = math.ldexp(ctrl[o + r, c] - po, -a)
+                    loc[i, 0, r, c] = d * loc[i, 0, r, dim]
+        else:
+            for c in range(dim):
+                origin[i, c] = 0.0
+                pmax = 0.0
+                for r in range(p + 1):
+                    pmax = max(pmax, abs(ctrl[o + r, c]))
+                a = math.frexp(pmax)[1]
+                aexp[i, c] = a
+                for r in range(p + 1):
+                    loc[i, 0, r, c] = math.ldexp(ctrl[o + r, c], -a)
+        for k in range(1, K + 1):
+            f = float(p - k + 1)
+            for r in range(p - k + 1):
+                dt = math.ldexp(knots[s + r + 1] - knots[s - p + r + k], -e)  # >= 1/2
+                for c in range(D):
+                    loc[i, k, r, c] = f * (loc[i, k - 1, r + 1, c] - loc[i, k - 1, r, c]) / dt
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _put_ldexp(out, j, k, c, v, e):
+    """out[j, k, c] = v 2^e for exponents beyond a double's (kept out of line:
+    the hot loops stay a multiplication by a tabulated power of two)."""
+    out[j, k, c] = math.ldexp(v, e)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _eval_chunk(knots, bp, bpidx, p, loc, fac, big, aexp, texp, origin, uscale, u, nd,
+                left_side, binom, out, start, stop):
+    """Derivatives 0..nd at u[start:stop] into out[j, 0..nd, :dim]."""
+    dim = out.shape[2]
+    rational = loc.shape[3] > dim
+    K = loc.shape[1] - 1  # highest precomputed order (>= min(nd, p))
+    kd = min(nd, p)
     ndu = np.empty((p + 1, p + 1))
     lft = np.empty(p + 1)
     rgt = np.empty(p + 1)
     nvals = np.empty(p + 1)
-    lh = np.empty((p + 1, D))
-    pk = np.empty((ndp + 1, p + 1, D))
-    hd = np.zeros((nd + 1, D))
+    hd = np.zeros((kd + 1, loc.shape[3]))
+    sc = np.zeros((nd + 1, dim))
     hint = 0
     for j in range(start, stop):
-        x = u[j]
+        x = u[j] * uscale
         hint = _span_search(bp, x, hint, left_side)
         span = bpidx[hint]
-        if nd == 0:  # points: A2.2 and one pass over the active control points
+        b = big[hint]
+        if nd == 0:  # points: A2.2 and one pass over the span's points
             _basis0(knots, p, span, x, lft, rgt, nvals)
-            o = span - p
             if rational:
                 accw = 0.0
                 for r in range(p + 1):
-                    accw += nvals[r] * wts[o + r]
-                for c in range(dim):
-                    acc = 0.0
-                    for r in range(p + 1):
-                        acc += nvals[r] * ((ctrl[o + r, c] - ctrl[o, c]) * wts[o + r])
-                    out[j, 0, c] = acc / accw + ctrl[o, c]
-            else:
-                for c in range(dim):
-                    acc = 0.0
-                    for r in range(p + 1):
-                        acc += nvals[r] * ctrl[o + r, c]
-                    out[j, 0, c] = acc
+                    accw += nvals[r] * loc[hint, 0, r, dim]
+            for c in range(dim):
+                acc = 0.0
+                for r in range(p + 1):
+                    acc += nvals[r] * loc[hint, 0, r, c]
+                if rational:
+                    acc /= accw
+                if b:
+                    _put_ldexp(out, j, 0, c, acc, aexp[hint, c])
+                else:
+                    out[j, 0, c] = acc * fac[hint, 0, c]
+                if rational:
+                    out[j, 0, c] += origin[hint, c]
             continue
-        _local_points(ctrl, wts, p, span, rational, lh)
-        _local_derivatives(knots, p, span, x, ndp, lh, ndu, lft, rgt, nvals, pk, hd)
-        _finish(hd, nd, rational, ctrl[span - p], binom, out, j)
-
-
-@nb.njit(cache=True, nogil=True, error_model="numpy")
-def _horner_chunk(bp, invh, coef, origin, u, nd, left_side, rational, binom, out, start, stop):
-    """Power-basis kernel: coef[i, k, c] is the s^k coefficient of span i
-    (homogeneous about origin[i] for rational curves)."""
-    p = coef.shape[1] - 1
-    D = coef.shape[2]
-    hd = np.zeros((nd + 1, D))
-    hint = 0
-    for j in range(start, stop):
-        x = u[j]
-        hint = _span_search(bp, x, hint, left_side)
-        ih = invh[hint]
-        s = (x - bp[hint]) * ih
-        if nd == 0 and not rational:  # the hot path: points of a polynomial curve
-            for c in range(D):
-                acc = coef[hint, p, c]
-                for k in range(p - 1, -1, -1):
-                    acc = acc * s + coef[hint, k, c]
-                out[j, 0, c] = acc
-            continue
-        if nd == 0:
-            for c in range(D):
-                acc = coef[hint, p, c]
-                for k in range(p - 1, -1, -1):
-                    acc = acc * s + coef[hint, k, c]
-                hd[0, c] = acc
-            w0 = hd[0, D - 1]
-            for c in range(D - 1):
-                out[j, 0, c] = hd[0, c] / w0 + origin[hint, c]
-            continue
-        # derivatives by repeated synthetic division (Horner's scheme), straight
-        # into out for a polynomial curve, into hd and then A4.2 for a rational one
-        res = hd if rational else out[j]
-        for c in range(D):
+        _basis_triangle(knots, p, span, x, ndu, lft, rgt)
+        for k in range(kd + 1):
+            q = p - k
+            for c in range(loc.shape[3]):
+                acc = 0.0
+                for r in range(q + 1):
+                    acc += ndu[r, q] * loc[hint, k, r, c]
+                hd[k, c] = acc
+        if rational:  # A4.2 in the scaled units (the weight's orders above p vanish)
+            w0 = hd[0, dim]
             for k in range(nd + 1):
-                res[k, c] = 0.0
-            for k in range(p, -1, -1):
-                kmax = min(nd, p - k)
-                for q in range(kmax, 0, -1):
-                    res[q, c] = res[q, c] * s + res[q - 1, c]
-                res[0, c] = res[0, c] * s + coef[hint, k, c]
-            fac = 1.0
-            scale = 1.0
-            for q in range(1, nd + 1):
-                fac *= q
-                scale *= ih
-                res[q, c] *= fac * scale
+                for c in range(dim):
+                    v = hd[k, c] if k <= kd else 0.0
+                    for i in range(1, min(k, p) + 1):
+                        v -= binom[k, i] * hd[i, dim] * sc[k - i, c]
+                    sc[k, c] = v / w0
+        for k in range(nd + 1):
+            for c in range(dim):
+                if rational:
+                    v = sc[k, c]
+                elif k <= kd:
+                    v = hd[k, c]
+                else:  # above the degree of a polynomial: exactly zero
+                    out[j, k, c] = 0.0
+                    continue
+                if b or k > K:
+                    _put_ldexp(out, j, k, c, v, aexp[hint, c] - k * texp[hint])
+                else:
+                    out[j, k, c] = v * fac[hint, k, c]
         if rational:
-            _finish(hd, nd, rational, origin[hint], binom, out, j)
+            for c in range(dim):
+                out[j, 0, c] += origin[hint, c]
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def _span_coefficients(knots, bp, bpidx, ctrl, wts, p, coef, origin):
-    """coef[i, k] = h_i^k / k! * (k-th homogeneous derivative at bp[i]+)."""
+def _taylor_coefficients(knots, bpidx, ctrl, p, coef, mid, ihh):
+    """Points-only form of a polynomial curve: per span the Taylor coefficients
+    about the span's midpoint in ``x = (u - mid) / (h / 2)`` on [-1, 1],
+    ``coef[i, k, c] = C^(k)(mid) (h / 2)^k / k!`` in the span's scaled units
+    (the same powers of two ``2^a`` as :func:`_prepare_spans`).
+
+    They are computed stably (the span's differenced control points in
+    tau units, the A2.2 triangle at ``mid``): every coefficient is bounded by a
+    small multiple of the span's control points (a centred power basis on
+    [-1, 1]), never by ``P / h^k``, so nothing underflows or cancels.
+    """
     dim = ctrl.shape[1]
-    rational = wts.shape[0] > 0
-    D = coef.shape[2]
+    pk = np.empty((p + 1, p + 1, dim))
     ndu = np.empty((p + 1, p + 1))
     lft = np.empty(p + 1)
     rgt = np.empty(p + 1)
-    nvals = np.empty(p + 1)
-    lh = np.empty((p + 1, D))
-    pk = np.empty((p + 1, p + 1, D))
-    hd = np.zeros((p + 1, D))
-    for i in range(bp.shape[0] - 1):
-        span = bpidx[i]
-        _local_points(ctrl, wts, p, span, rational, lh)
-        _local_derivatives(knots, p, span, bp[i], p, lh, ndu, lft, rgt, nvals, pk, hd)
-        h = bp[i + 1] - bp[i]
-        f = 1.0
+    for i in range(bpidx.shape[0]):
+        s = bpidx[i]
+        o = s - p
+        h = knots[s + 1] - knots[s]
+        e = math.frexp(h)[1]
+        m = 0.5 * (knots[s] + knots[s + 1])
+        mid[i] = m
+        hh = 0.5 * h
+        ihh[i] = 1.0 / hh
+        for c in range(dim):
+            pmax = 0.0
+            for r in range(p + 1):
+                pmax = max(pmax, abs(ctrl[o + r, c]))
+            a = math.frexp(pmax)[1]
+            for r in range(p + 1):
+                pk[0, r, c] = math.ldexp(ctrl[o + r, c], -a)
+        for k in range(1, p + 1):
+            f = float(p - k + 1)
+            for r in range(p - k + 1):
+                dt = math.ldexp(knots[s + r + 1] - knots[s - p + r + k], -e)
+                for c in range(dim):
+                    pk[k, r, c] = f * (pk[k - 1, r + 1, c] - pk[k - 1, r, c]) / dt
+        _basis_triangle(knots, p, s, m, ndu, lft, rgt)
+        g = math.ldexp(hh, -e)  # (h / 2) / tau in [1/4, 1/2)
+        fk = 1.0
         for k in range(p + 1):
             if k > 0:
-                f *= h / k
-            for c in range(D):
-                coef[i, k, c] = hd[k, c] * f
+                fk *= g / k
+            q = p - k
+            for c in range(dim):
+                acc = 0.0
+                for r in range(q + 1):
+                    acc += ndu[r, q] * pk[k, r, c]
+                coef[i, k, c] = acc * fk
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _taylor_chunk(bp, coef, mid, ihh, fac, big, aexp, uscale, u, left_side, out, start, stop):
+    """Points of a polynomial curve by Horner's scheme in the centred variable."""
+    p = coef.shape[1] - 1
+    dim = coef.shape[2]
+    hint = 0
+    for j in range(start, stop):
+        x = u[j] * uscale
+        hint = _span_search(bp, x, hint, left_side)
+        y = (x - mid[hint]) * ihh[hint]
+        b = big[hint]
         for c in range(dim):
-            origin[i, c] = ctrl[span - p, c] if rational else 0.0
+            acc = coef[hint, p, c]
+            for k in range(p - 1, -1, -1):
+                acc = acc * y + coef[hint, k, c]
+            if b:
+                _put_ldexp(out, j, 0, c, acc, aexp[hint, c])
+            else:
+                out[j, 0, c] = acc * fac[hint, 0, c]
+
+
+class SpanData(NamedTuple):
+    """Everything the evaluation kernel needs about one curve (immutable once built)."""
+
+    knots: Any  # knots in evaluation units (scaled by uscale)
+    bp: Any  # distinct domain breakpoints in evaluation units
+    bpidx: Any  # knot index of each non-empty span
+    degree: int
+    loc: Any  # (n_spans, K + 1, p + 1, D) scaled differenced control points
+    fac: Any  # (n_spans, K + 1, dim) powers of two 2^(a - k e) where representable
+    big: Any  # (n_spans,) 1 where some factor is not representable (use ldexp)
+    aexp: Any  # (n_spans, dim)
+    texp: Any  # (n_spans,)
+    origin: Any  # (n_spans, dim) local origins (zeros for a polynomial curve)
+    uscale: float  # parameters are multiplied by this (a power of two, usually 1)
+    taylor: Any  # (coef, mid, ihh) of the points-only form, or None
+
+    @property
+    def order(self) -> int:
+        """Highest precomputed derivative order K."""
+        return int(self.loc.shape[1]) - 1
+
+
+_NO_WEIGHTS = np.empty(0)
+
+
+def prepare_spans(knots, bp, bpidx, ctrl, weights, degree, order) -> SpanData:
+    """The per-span data for derivative orders up to ``min(order, degree)``."""
+    p = int(degree)
+    K = min(int(order), p)
+    dim = ctrl.shape[1]
+    D = dim + (0 if weights is None else 1)
+    top = float(max(abs(knots[0]), abs(knots[-1])))
+    kexp = 0
+    uscale = 1.0
+    if top >= KNOT_SCALE_LIMIT:
+        kexp = math.frexp(top)[1] - 1000
+        uscale = math.ldexp(1.0, -kexp)
+        knots = np.ldexp(knots, -kexp)
+        bp = np.ldexp(bp, -kexp)
+    n_sp = bp.shape[0] - 1
+    loc = np.zeros((n_sp, K + 1, p + 1, D))
+    aexp = np.zeros((n_sp, dim), dtype=np.int64)
+    texp = np.zeros(n_sp, dtype=np.int64)
+    origin = np.zeros((n_sp, dim))
+    wts = _NO_WEIGHTS if weights is None else weights
+    knots = np.ascontiguousarray(knots, dtype=np.float64)
+    _prepare_spans(knots, bpidx, ctrl, wts, p, K, kexp, loc, aexp, texp, origin)
+    expo = aexp[:, None, :] - np.arange(K + 1)[None, :, None] * texp[:, None, None]
+    ok = (expo >= -1074) & (expo <= 1023)
+    fac = np.ldexp(1.0, np.where(ok, expo, 0))
+    big = (~ok).any(axis=(1, 2)).astype(np.uint8)
+    taylor = None
+    if weights is None and p <= TAYLOR_MAX_DEGREE:
+        coef = np.empty((n_sp, p + 1, dim))
+        mid = np.empty(n_sp)
+        ihh = np.empty(n_sp)
+        _taylor_coefficients(knots, bpidx, ctrl, p, coef, mid, ihh)
+        taylor = (coef, mid, ihh)
+    return SpanData(knots, np.ascontiguousarray(bp), bpidx, p, loc, fac, big, aexp, texp,
+                    origin, uscale, taylor)
 
 
 PARALLEL_THRESHOLD = 20000
 
-_NO_WEIGHTS = np.empty(0)
 _POOL: ThreadPoolExecutor | None = None
 _POOL_LOCK = threading.Lock()
 
@@ -328,38 +437,46 @@ def _pool() -> ThreadPoolExecutor:
         return _POOL
 
 
-def _binomials(nd):
-    from math import comb
-
-    return np.array([[comb(k, i) for i in range(nd + 1)] for k in range(nd + 1)],
-                    dtype=np.float64)
+_NO_BINOM = np.zeros((1, 1))
 
 
-def evaluate(knots, bp, bpidx, ctrl, weights, degree, u, nd, left_side, coef=None, origin=None,
-             invh=None):
+def binomials(nd: int, p: int) -> np.ndarray:
+    """binom(k, i) for k <= nd, i <= min(nd, p) as floats, by the additive rule.
+
+    O(nd p); only rational curves need them (the weight's derivatives vanish
+    above the degree, so i never exceeds p).
+    """
+    cols = min(nd, p) + 1
+    out = np.zeros((nd + 1, cols))
+    out[:, 0] = 1.0
+    for k in range(1, nd + 1):
+        out[k, 1:] = out[k - 1, 1:] + out[k - 1, :-1]
+    return out
+
+
+def evaluate(data: SpanData, u: np.ndarray, nd: int, left_side: bool) -> np.ndarray:
     """Points and derivatives 0..nd into a new (m, nd + 1, dim) array.
 
-    ``ctrl`` are Cartesian control points, ``weights`` None for a
-    non-rational curve; ``coef``/``origin``/``invh`` from
-    :func:`span_polynomials` select the Horner kernel.  Large calls are split
-    into contiguous chunks evaluated on a thread pool.
+    ``data`` from :func:`prepare_spans` with ``data.order >= min(nd, degree)``.
+    Large calls are split into contiguous chunks evaluated on a thread pool.
     """
     m = u.shape[0]
-    dim = ctrl.shape[1]
+    dim = data.origin.shape[1]
     out = np.empty((m, nd + 1, dim))
     if m == 0:
         return out
-    wts = _NO_WEIGHTS if weights is None else weights
-    rational = weights is not None
-    binom = _binomials(nd)
+    rational = data.loc.shape[3] > dim
+    binom = binomials(nd, data.degree) if rational and nd > 0 else _NO_BINOM
 
-    def run(start, stop):
-        if coef is not None:
-            _horner_chunk(bp, invh, coef, origin, u, nd, left_side, rational, binom, out,
-                          start, stop)
-        else:
-            _deboor_chunk(knots, bp, bpidx, ctrl, wts, degree, u, nd, left_side, binom, out,
-                          start, stop)
+    def run(start: int, stop: int) -> None:
+        if nd == 0 and data.taylor is not None:
+            coef, mid, ihh = data.taylor
+            _taylor_chunk(data.bp, coef, mid, ihh, data.fac, data.big, data.aexp,
+                          data.uscale, u, left_side, out, start, stop)
+            return
+        _eval_chunk(data.knots, data.bp, data.bpidx, data.degree, data.loc, data.fac,
+                    data.big, data.aexp, data.texp, data.origin, data.uscale, u, nd,
+                    left_side, binom, out, start, stop)
 
     threads = _threads()
     if m < PARALLEL_THRESHOLD or threads == 1:
@@ -370,17 +487,6 @@ def evaluate(knots, bp, bpidx, ctrl, weights, degree, u, nd, left_side, coef=Non
     for f in futures:
         f.result()
     return out
-
-
-def span_polynomials(knots, bp, bpidx, ctrl, weights, degree):
-    """Per-span power coefficients (homogeneous, about a local origin, if rational)."""
-    n_sp = bp.shape[0] - 1
-    D = ctrl.shape[1] + (0 if weights is None else 1)
-    coef = np.empty((n_sp, degree + 1, D))
-    origin = np.empty((n_sp, ctrl.shape[1]))
-    wts = _NO_WEIGHTS if weights is None else weights
-    _span_coefficients(knots, bp, np.asarray(bpidx), ctrl, wts, degree, coef, origin)
-    return coef, origin
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")

@@ -45,10 +45,6 @@ __all__ = ["BSplineCurve"]
 FloatArray = NDArray[np.float64]
 Side = Literal["right", "left"]
 
-#: Degrees up to this use the per-span power-basis (Horner) kernel.
-HORNER_MAX_DEGREE = 5
-
-
 def _as_control_points(control_points: ArrayLike) -> FloatArray:
     ctrl = as_float_array(control_points, "control_points", finite=False)
     if ctrl.ndim != 2:
@@ -376,32 +372,38 @@ class BSplineCurve(CurveOperations):
                      self._ctrl.tobytes(), w))
 
     # -- evaluation ---------------------------------------------------------------------
-    def _eval_data(self) -> dict[str, Any]:
-        cache = self._cache
-        if "bp" not in cache:
+    def _eval_data(self, order: int = 0) -> dict[str, Any]:
+        """The evaluation data: ``bp`` (distinct domain knots), ``bpidx`` (knot
+        index of each non-empty span) and ``spans`` (:class:`_kernels.SpanData`
+        for derivative orders up to at least ``min(order, degree)``).
+
+        Built whole and published with one dictionary assignment, so threads
+        evaluating a fresh curve at once see either nothing or a complete
+        entry (never ``bp`` without ``bpidx``); a racing thread may build the
+        same data twice, which is harmless.
+        """
+        data = self._cache.get("eval")
+        need = min(int(order), self._degree)
+        if data is not None and data["spans"].order >= need:
+            return data
+        from . import _kernels
+
+        if data is None:
             p = self._degree
             n = self.n_control
-            k = self._knots
-            dom = k[p: n + 1]
+            dom = self._knots[p: n + 1]
             starts = np.flatnonzero(np.diff(dom) > 0)  # non-empty spans
-            bp = np.ascontiguousarray(np.concatenate([dom[starts], dom[-1:]]))
-            cache["bp"] = bp
-            cache["bpidx"] = np.ascontiguousarray((starts + p).astype(np.int64))
-        if "coef" not in cache and self._degree <= HORNER_MAX_DEGREE:
-            from . import _kernels
-
-            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-                coef, origin = _kernels.span_polynomials(self._knots, cache["bp"],
-                                                         cache["bpidx"], self._ctrl,
-                                                         self._weights, self._degree)
-                invh = 1.0 / np.diff(cache["bp"])
-            # very short spans (h ~ 1e-100) overflow C^(k)(u) ~ h^-k in the power
-            # basis: such curves use the de Boor kernel, which has no such scaling
-            finite = bool(np.isfinite(coef).all() and np.isfinite(invh).all())
-            cache["coef"] = coef if finite else None
-            cache["origin"] = origin if finite else None
-            cache["invh"] = invh if finite else None
-        return cache
+            bp = readonly(np.ascontiguousarray(np.concatenate([dom[starts], dom[-1:]])))
+            bpidx = readonly(np.ascontiguousarray((starts + p).astype(np.int64)))
+        else:
+            bp, bpidx = data["bp"], data["bpidx"]
+        # points need order 0 only; for derivatives precompute orders up to 3 at once
+        ahead = need if need == 0 else max(need, min(3, self._degree))
+        spans = _kernels.prepare_spans(self._knots, bp, bpidx, self._ctrl, self._weights,
+                                       self._degree, ahead)
+        data = {"bp": bp, "bpidx": bpidx, "spans": spans}
+        self._cache["eval"] = data
+        return data
 
     def _prepare_parameters(self, t: ArrayLike, side: Side,
                             extrapolate: bool) -> tuple[FloatArray, tuple[int, ...]]:
@@ -446,10 +448,8 @@ class BSplineCurve(CurveOperations):
     def _evaluate(self, u: FloatArray, nd: int, side: Side) -> FloatArray:
         from . import _kernels
 
-        data = self._eval_data()
-        return _kernels.evaluate(self._knots, data["bp"], data["bpidx"], self._ctrl,
-                                 self._weights, self._degree, u, nd, side == "left",
-                                 data.get("coef"), data.get("origin"), data.get("invh"))
+        spans = self._eval_data(nd)["spans"]
+        return _kernels.evaluate(spans, u, nd, side == "left")
 
     def __call__(self, t: ArrayLike, *, extrapolate: bool = False) -> FloatArray:
         """Evaluate the curve; see :meth:`evaluate`."""

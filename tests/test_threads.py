@@ -16,7 +16,8 @@ def test_concurrent_calls_from_threads_agree() -> None:
     rng = np.random.default_rng(4)
     c = BSplineCurve(rng.normal(size=(300, 3)), knots.clamped_uniform(300, 3), 3)
     u = rng.random(60_000)  # above the chunking threshold
-    ref = np.concatenate([c(part) for part in np.split(u, 60)])  # serial path
+    # the serial path (small calls), the same kernel: bitwise equal
+    ref = np.concatenate([c.derivatives(part, 2)[:, 0] for part in np.split(u, 60)])
     results: list[np.ndarray] = []
 
     def work() -> None:
