@@ -103,7 +103,7 @@ def measure(curves: list[tuple[str, BSplineCurve]], seed: int = 0
     tally = acc.Tally(ORDERS)
     power = acc.Tally(ORDERS)
     for label, c in curves:
-        params = acc.sample_parameters(c, rng)
+        params = acc.sample_parameters(c, rng, per_span=1, max_spans=6, near=(1,))
         acc.compare(c, params, ORDERS, tally, label)
         if c.degree <= 5:
             _power_errors(c, params, power)

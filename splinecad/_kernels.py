@@ -6,16 +6,19 @@ range:
 
 * **Per span, once per curve** (:func:`prepare_spans`): the span's ``p + 1``
   active control points (for a rational curve homogeneous, ``((P - P_o) w, w)``
-  about the span's first control point ``P_o``) and their differences of every
-  order ``k <= K`` (The NURBS Book eq. 3.8, A3.3),
-  ``P^(k)_r = (p - k + 1) (P^(k-1)_{r+1} - P^(k-1)_r) / (t_{s+r+1} - t_{s-p+r+k})``,
-  stored in *exactly scaled units*: each coordinate divided by a power of two
+  about the span's first control point ``P_o``) and their divided differences
+  of every order ``k <= K``,
+  ``Q^(k)_r = (Q^(k-1)_{r+1} - Q^(k-1)_r) / (t_{s+r+1} - t_{s-p+r+k})``
+  (the derivative control points of The NURBS Book eq. 3.8 without the
+  integer factors ``p (p - 1) ... (p - k + 1)``, which are applied last, as
+  OCCT's ``BSplCLib::Bohm`` does: one rounding fewer per order), stored in
+  *exactly scaled units*: each coordinate divided by a power of two
   ``2^a`` (per span and coordinate: its largest entry in [0.5, 1)), the weights
   by a power of two (the span's largest in [0.5, 1)) and the parameter by
   ``tau = 2^e >= h`` (the span's width rounded up to a power of two, so every
   knot difference above is at least tau / 2 and the differences stay within
-  (2p)^k of the points).  The k-th derivative is then
-  ``sum_r N_{r,p-k}(u) P^(k)_r`` times ``2^(a - k e)``, a power of two applied
+  4^k of the points).  The k-th derivative is then
+  ``p!/(p-k)! sum_r N_{r,p-k}(u) Q^(k)_r`` times ``2^(a - k e)``, a power of two applied
   last: no intermediate step overflows or underflows for coordinates, weights
   and knot gaps anywhere in the float range (knots beyond 2^1000 in magnitude
   are scaled by a power of two too).
@@ -51,6 +54,12 @@ import numpy as np
 #: Knot vectors reaching beyond this magnitude are evaluated with knots and
 #: parameters scaled by an exact power of two (knot differences could overflow).
 KNOT_SCALE_LIMIT = 2.0 ** 1000
+
+#: Rational points whose weight sum falls below this (in the span's scaled
+#: units: the active weights are far below the span's largest) are evaluated
+#: again with the weights scaled for that point.
+TINY_WEIGHT = 2.0 ** -900
+NO_OVERRIDE = -(1 << 40)
 
 #: Points of polynomial curves up to this degree use the centred power form
 #: (Horner): as accurate as the basis-function form there and faster.
@@ -127,64 +136,136 @@ def _basis0(knots, p, span, u, left, right, nvals):
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
+def _reciprocals(knots, bpidx, p, inv):
+    """inv[i, m] = 1 / (t_{s+r+1} - t_{s+1-j+r}), m enumerating (j = 1..p, r < j): the
+    denominators of the A2.2 triangle of span i, so that evaluation multiplies."""
+    for i in range(bpidx.shape[0]):
+        s = bpidx[i]
+        m = 0
+        for j in range(1, p + 1):
+            for r in range(j):
+                inv[i, m] = 1.0 / (knots[s + r + 1] - knots[s + 1 - j + r])
+                m += 1
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _triangle_inv(knots, p, span, u, inv, i, ndu, left, right):
+    """:func:`_basis_triangle` with the span's precomputed reciprocals."""
+    ndu[0, 0] = 1.0
+    m = 0
+    for j in range(1, p + 1):
+        left[j] = u - knots[span + 1 - j]
+        right[j] = knots[span + j] - u
+        saved = 0.0
+        for r in range(j):
+            temp = ndu[r, j - 1] * inv[i, m]
+            m += 1
+            ndu[r, j] = saved + right[r + 1] * temp
+            saved = left[j - r] * temp
+        ndu[j, j] = saved
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _basis0_inv(knots, p, span, u, inv, i, left, right, nvals):
+    """:func:`_basis0` with the span's precomputed reciprocals."""
+    nvals[0] = 1.0
+    m = 0
+    for j in range(1, p + 1):
+        left[j] = u - knots[span + 1 - j]
+        right[j] = knots[span + j] - u
+        saved = 0.0
+        for r in range(j):
+            temp = nvals[r] * inv[i, m]
+            m += 1
+            nvals[r] = saved + right[r + 1] * temp
+            saved = left[j - r] * temp
+        nvals[j] = saved
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _prepare_one(knots, s, ctrl, wts, p, K, kexp, loc, i, aexp, texp, origin, wexp):
+    """Span ``s`` into loc[i] / aexp[i] / texp[i] / origin[i] (see :func:`_prepare_spans`).
+
+    ``wexp`` overrides the weights' power-of-two divisor (default: the span's
+    largest weight's exponent); scaled weights are capped at 2^1000 so an
+    override never overflows (it is used where the active weights are so far
+    below the span's largest that they would underflow).
+    """
+    dim = ctrl.shape[1]
+    rational = wts.shape[0] > 0
+    D = loc.shape[3]
+    o = s - p
+    e = math.frexp(knots[s + 1] - knots[s])[1]  # h = m 2^e, m in [0.5, 1)
+    texp[i] = e + kexp
+    if rational:
+        b = wexp
+        if b == NO_OVERRIDE:
+            wmax = 0.0
+            for r in range(p + 1):
+                wmax = max(wmax, wts[o + r])
+            b = math.frexp(wmax)[1]
+        for r in range(p + 1):
+            m, ew = math.frexp(wts[o + r])
+            loc[i, 0, r, dim] = math.ldexp(m, min(ew - b, 1000))
+        for c in range(dim):
+            po = ctrl[o, c]
+            origin[i, c] = po
+            shift = 0
+            dmax = 0.0
+            for r in range(p + 1):
+                dmax = max(dmax, abs(ctrl[o + r, c] - po))
+            if not dmax < np.inf:  # the difference overflows: take halves
+                shift = 1
+                dmax = 0.0
+                for r in range(p + 1):
+                    dmax = max(dmax, abs(0.5 * ctrl[o + r, c] - 0.5 * po))
+            a = math.frexp(dmax)[1] + shift
+            aexp[i, c] = a
+            for r in range(p + 1):
+                if shift:
+                    d = math.ldexp(0.5 * ctrl[o + r, c] - 0.5 * po, 1 - a)
+                else:
+                    d = math.ldexp(ctrl[o + r, c] - po, -a)
+                loc[i, 0, r, c] = d * loc[i, 0, r, dim]
+    else:
+        for c in range(dim):
+            origin[i, c] = 0.0
+            pmax = 0.0
+            for r in range(p + 1):
+                pmax = max(pmax, abs(ctrl[o + r, c]))
+            a = math.frexp(pmax)[1]
+            aexp[i, c] = a
+            for r in range(p + 1):
+                loc[i, 0, r, c] = math.ldexp(ctrl[o + r, c], -a)
+    for k in range(1, K + 1):
+        for r in range(p - k + 1):
+            # 1 / (knot difference) in tau units (<= 2), as a factor: OCCT's rounding
+            inv = 1.0 / math.ldexp(knots[s + r + 1] - knots[s - p + r + k], -e)
+            for c in range(D):
+                loc[i, k, r, c] = (loc[i, k - 1, r + 1, c] - loc[i, k - 1, r, c]) * inv
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def _prepare_spans(knots, bpidx, ctrl, wts, p, K, kexp, loc, aexp, texp, origin):
-    """Fill the scaled differenced control points of every span (see the module doc).
+    """Fill the scaled divided differences of every span (see the module doc).
 
     loc[i, k, r, c]: order k, r = 0..p-k, c < dim coordinates (homogeneous
     ones for a rational curve) and c = dim the weight; aexp[i, c] the
     coordinate exponents; texp[i] = e + kexp with tau = 2^e in scaled knot units.
     """
-    dim = ctrl.shape[1]
-    rational = wts.shape[0] > 0
-    D = loc.shape[3]
     for i in range(bpidx.shape[0]):
-        s = bpidx[i]
-        o = s - p
-        e = math.frexp(knots[s + 1] - knots[s])[1]  # h = m 2^e, m in [0.5, 1)
-        texp[i] = e + kexp
-        if rational:
-            wmax = 0.0
-            for r in range(p + 1):
-                wmax = max(wmax, wts[o + r])
-            b = math.frexp(wmax)[1]
-            for r in range(p + 1):
-                loc[i, 0, r, dim] = math.ldexp(wts[o + r], -b)
-            for c in range(dim):
-                po = ctrl[o, c]
-                origin[i, c] = po
-                shift = 0
-                dmax = 0.0
-                for r in range(p + 1):
-                    dmax = max(dmax, abs(ctrl[o + r, c] - po))
-                if not dmax < np.inf:  # the difference overflows: take halves
-                    shift = 1
-                    dmax = 0.0
-                    for r in range(p + 1):
-                        dmax = max(dmax, abs(0.5 * ctrl[o + r, c] - 0.5 * po))
-                a = math.frexp(dmax)[1] + shift
-                aexp[i, c] = a
-                for r in range(p + 1):
-                    if shift:
-                        d = math.ldexp(0.5 * ctrl[o + r, c] - 0.5 * po, 1 - a)
-                    else:
-                        d = math.ldexp(ctrl[o + r, c] - po, -a)
-                    loc[i, 0, r, c] = d * loc[i, 0, r, dim]
-        else:
-            for c in range(dim):
-                origin[i, c] = 0.0
-                pmax = 0.0
-                for r in range(p + 1):
-                    pmax = max(pmax, abs(ctrl[o + r, c]))
-                a = math.frexp(pmax)[1]
-                aexp[i, c] = a
-                for r in range(p + 1):
-                    loc[i, 0, r, c] = math.ldexp(ctrl[o + r, c], -a)
-        for k in range(1, K + 1):
-            f = float(p - k + 1)
-            for r in range(p - k + 1):
-                dt = math.ldexp(knots[s + r + 1] - knots[s - p + r + k], -e)  # >= 1/2
-                for c in range(D):
-                    loc[i, k, r, c] = f * (loc[i, k - 1, r + 1, c] - loc[i, k - 1, r, c]) / dt
+        _prepare_one(knots, bpidx[i], ctrl, wts, p, K, kexp, loc, i, aexp, texp, origin,
+                     NO_OVERRIDE)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _active_weight_exponent(wts, o, p, nvals):
+    """Exponent of the largest N_r w_r among the basis functions active at the point."""
+    best = -(1 << 30)
+    for r in range(p + 1):
+        if nvals[r] > 0.0:
+            best = max(best, math.frexp(nvals[r])[1] + math.frexp(wts[o + r])[1])
+    return best
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
@@ -195,8 +276,31 @@ def _put_ldexp(out, j, k, c, v, e):
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def _eval_chunk(knots, bp, bpidx, p, loc, fac, big, aexp, texp, origin, uscale, u, nd,
-                left_side, binom, out, start, stop):
+def _add_origin(out, j, c, v, po, a):
+    """out[j, 0, c] (= v 2^a) += po; where that overflows although the point need
+    not (the point and the origin on opposite sides near the largest float), the
+    sum is formed in the scaled units instead (the same rounding)."""
+    r = out[j, 0, c] + po
+    if not abs(r) < np.inf:
+        r = math.ldexp(v + math.ldexp(po, -a), a)
+    out[j, 0, c] = r
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _combine(ndu, L, li, kd, p, falling, hd):
+    """hd[k, c] = p!/(p-k)! sum_r N_{r,p-k} L[li, k, r, c] for k <= kd."""
+    for k in range(kd + 1):
+        q = p - k
+        for c in range(L.shape[3]):
+            acc = 0.0
+            for r in range(q + 1):
+                acc += ndu[r, q] * L[li, k, r, c]
+            hd[k, c] = acc * falling[k]
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _eval_chunk(knots, bp, bpidx, p, loc, fac, big, aexp, texp, origin, uscale, ctrl, wts,
+                kexp, inv, u, nd, left_side, binom, out, start, stop):
     """Derivatives 0..nd at u[start:stop] into out[j, 0..nd, :dim]."""
     dim = out.shape[2]
     rational = loc.shape[3] > dim
@@ -208,22 +312,41 @@ def _eval_chunk(knots, bp, bpidx, p, loc, fac, big, aexp, texp, origin, uscale, 
     nvals = np.empty(p + 1)
     hd = np.zeros((kd + 1, loc.shape[3]))
     sc = np.zeros((nd + 1, dim))
+    falling = np.ones(kd + 1)  # p (p - 1) ... (p - k + 1), applied last as OCCT does
+    for k in range(1, kd + 1):
+        falling[k] = falling[k - 1] * (p - k + 1)
+    # scratch for the points where a rational span's weights need their own scaling
+    loc1 = np.zeros((1, kd + 1, p + 1, loc.shape[3]))
+    aexp1 = np.zeros((1, dim), dtype=np.int64)
+    texp1 = np.zeros(1, dtype=np.int64)
+    origin1 = np.zeros((1, dim))
     hint = 0
     for j in range(start, stop):
         x = u[j] * uscale
         hint = _span_search(bp, x, hint, left_side)
         span = bpidx[hint]
         b = big[hint]
+        L = loc
+        li = hint
         if nd == 0:  # points: A2.2 and one pass over the span's points
-            _basis0(knots, p, span, x, lft, rgt, nvals)
+            _basis0_inv(knots, p, span, x, inv, hint, lft, rgt, nvals)
             if rational:
                 accw = 0.0
                 for r in range(p + 1):
                     accw += nvals[r] * loc[hint, 0, r, dim]
+                if not accw >= TINY_WEIGHT:  # active weights far below the span's largest
+                    wexp = _active_weight_exponent(wts, span - p, p, nvals)
+                    _prepare_one(knots, span, ctrl, wts, p, 0, kexp, loc1, 0, aexp1, texp1,
+                                 origin1, wexp)
+                    L = loc1
+                    li = 0
+                    accw = 0.0
+                    for r in range(p + 1):
+                        accw += nvals[r] * L[li, 0, r, dim]
             for c in range(dim):
                 acc = 0.0
                 for r in range(p + 1):
-                    acc += nvals[r] * loc[hint, 0, r, c]
+                    acc += nvals[r] * L[li, 0, r, c]
                 if rational:
                     acc /= accw
                 if b:
@@ -231,16 +354,29 @@ def _eval_chunk(knots, bp, bpidx, p, loc, fac, big, aexp, texp, origin, uscale, 
                 else:
                     out[j, 0, c] = acc * fac[hint, 0, c]
                 if rational:
-                    out[j, 0, c] += origin[hint, c]
+                    _add_origin(out, j, c, acc, origin[hint, c], aexp[hint, c])
             continue
-        _basis_triangle(knots, p, span, x, ndu, lft, rgt)
-        for k in range(kd + 1):
-            q = p - k
-            for c in range(loc.shape[3]):
-                acc = 0.0
-                for r in range(q + 1):
-                    acc += ndu[r, q] * loc[hint, k, r, c]
-                hd[k, c] = acc
+        _triangle_inv(knots, p, span, x, inv, hint, ndu, lft, rgt)
+        if not rational and not b:  # the common case: straight into out
+            for k in range(kd + 1):
+                q = p - k
+                for c in range(dim):
+                    acc = 0.0
+                    for r in range(q + 1):
+                        acc += ndu[r, q] * loc[hint, k, r, c]
+                    out[j, k, c] = acc * falling[k] * fac[hint, k, c]
+            for k in range(kd + 1, nd + 1):
+                for c in range(dim):
+                    out[j, k, c] = 0.0
+            continue
+        _combine(ndu, loc, hint, kd, p, falling, hd)
+        if rational and not hd[0, dim] >= TINY_WEIGHT:
+            for r in range(p + 1):
+                nvals[r] = ndu[r, p]
+            wexp = _active_weight_exponent(wts, span - p, p, nvals)
+            _prepare_one(knots, span, ctrl, wts, p, kd, kexp, loc1, 0, aexp1, texp1, origin1,
+                         wexp)
+            _combine(ndu, loc1, 0, kd, p, falling, hd)
         if rational:  # A4.2 in the scaled units (the weight's orders above p vanish)
             w0 = hd[0, dim]
             for k in range(nd + 1):
@@ -264,7 +400,7 @@ def _eval_chunk(knots, bp, bpidx, p, loc, fac, big, aexp, texp, origin, uscale, 
                     out[j, k, c] = v * fac[hint, k, c]
         if rational:
             for c in range(dim):
-                out[j, 0, c] += origin[hint, c]
+                _add_origin(out, j, c, sc[0, c], origin[hint, c], aexp[hint, c])
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
@@ -301,17 +437,16 @@ def _taylor_coefficients(knots, bpidx, ctrl, p, coef, mid, ihh):
             for r in range(p + 1):
                 pk[0, r, c] = math.ldexp(ctrl[o + r, c], -a)
         for k in range(1, p + 1):
-            f = float(p - k + 1)
             for r in range(p - k + 1):
-                dt = math.ldexp(knots[s + r + 1] - knots[s - p + r + k], -e)
+                inv = 1.0 / math.ldexp(knots[s + r + 1] - knots[s - p + r + k], -e)
                 for c in range(dim):
-                    pk[k, r, c] = f * (pk[k - 1, r + 1, c] - pk[k - 1, r, c]) / dt
+                    pk[k, r, c] = (pk[k - 1, r + 1, c] - pk[k - 1, r, c]) * inv
         _basis_triangle(knots, p, s, m, ndu, lft, rgt)
         g = math.ldexp(hh, -e)  # (h / 2) / tau in [1/4, 1/2)
         fk = 1.0
         for k in range(p + 1):
             if k > 0:
-                fk *= g / k
+                fk *= g * (p - k + 1) / k  # binom(p, k) g^k
             q = p - k
             for c in range(dim):
                 acc = 0.0
@@ -356,6 +491,10 @@ class SpanData(NamedTuple):
     origin: Any  # (n_spans, dim) local origins (zeros for a polynomial curve)
     uscale: float  # parameters are multiplied by this (a power of two, usually 1)
     taylor: Any  # (coef, mid, ihh) of the points-only form, or None
+    ctrl: Any  # the curve's control points and weights (empty: none), for the
+    wts: Any  # points where a rational span needs its weights scaled afresh
+    kexp: int  # the knots' power-of-two scale exponent
+    inv: Any  # (n_spans, p (p + 1) / 2) reciprocals of the basis triangle's denominators
 
     @property
     def order(self) -> int:
@@ -392,6 +531,8 @@ def prepare_spans(knots, bp, bpidx, ctrl, weights, degree, order) -> SpanData:
     ok = (expo >= -1074) & (expo <= 1023)
     fac = np.ldexp(1.0, np.where(ok, expo, 0))
     big = (~ok).any(axis=(1, 2)).astype(np.uint8)
+    inv = np.empty((n_sp, p * (p + 1) // 2))
+    _reciprocals(knots, bpidx, p, inv)
     taylor = None
     if weights is None and p <= TAYLOR_MAX_DEGREE:
         coef = np.empty((n_sp, p + 1, dim))
@@ -400,7 +541,7 @@ def prepare_spans(knots, bp, bpidx, ctrl, weights, degree, order) -> SpanData:
         _taylor_coefficients(knots, bpidx, ctrl, p, coef, mid, ihh)
         taylor = (coef, mid, ihh)
     return SpanData(knots, np.ascontiguousarray(bp), bpidx, p, loc, fac, big, aexp, texp,
-                    origin, uscale, taylor)
+                    origin, uscale, taylor, ctrl, wts, kexp, inv)
 
 
 PARALLEL_THRESHOLD = 20000
@@ -475,8 +616,8 @@ def evaluate(data: SpanData, u: np.ndarray, nd: int, left_side: bool) -> np.ndar
                           data.uscale, u, left_side, out, start, stop)
             return
         _eval_chunk(data.knots, data.bp, data.bpidx, data.degree, data.loc, data.fac,
-                    data.big, data.aexp, data.texp, data.origin, data.uscale, u, nd,
-                    left_side, binom, out, start, stop)
+                    data.big, data.aexp, data.texp, data.origin, data.uscale, data.ctrl,
+                    data.wts, data.kexp, data.inv, u, nd, left_side, binom, out, start, stop)
 
     threads = _threads()
     if m < PARALLEL_THRESHOLD or threads == 1:

@@ -400,10 +400,42 @@ def test_corpus_curves_agree_with_occt(step_corpus: list[Path]) -> None:
 
 
 def test_corpus_higher_derivatives_agree_with_occt(step_corpus: list[Path]) -> None:
+    """D2 and D3 of every corpus curve: where splinecad and OCCT differ by more than
+    rounding of the derivative's natural scale (the span's differenced control points
+    with their knot factors, not the curve's size), exact arithmetic decides.
+
+    splinecad must then be within its own bound (a few ulps of the natural scale) or
+    no farther from the exact value than twice OCCT's error; OCCT's own error is
+    reported, not asserted.  (Compared with the curve's size instead, this test
+    failed on a degree-4 curve of kicadStepUpMod__led0603.step where both sides'
+    D3 exceeded that bound and OCCT's was the farther from the exact value.)
+    """
+    from validation import accuracy as acc
+
     rng = np.random.default_rng(0)
+    tally = acc.Tally(3)
+    occt_off = 0
     for path in step_corpus:
-        for rec in step.read_step(path):
-            _check_agreement(rec.curve, _params(rec.curve, rng), orders=(2, 3))
+        for i, rec in enumerate(step.read_step(path)):
+            c = rec.curve
+            t = _params(c, rng)
+            ours = c.derivatives(t, 3)
+            theirs = occ.occ_derivatives(c, t, 3)
+            diff = np.abs(ours - theirs).max(axis=-1)[:, 2:]
+            size = np.abs(ours).max(axis=-1)[:, 2:]  # |D^k| <= its natural scale
+            for j in np.flatnonzero((diff > 2 * acc.FLOOR_ULPS * acc.EPS * size).any(axis=1)):
+                u = float(t[j])
+                sc = acc.natural_scales(c, u, 3)
+                if (diff[j] <= 2 * acc.FLOOR_ULPS * acc.EPS * sc[2:]).all():
+                    continue
+                before = len(tally.failures)
+                acc.compare(c, [(u, "right")], 3, tally, f"{path.name}#{i}")
+                assert len(tally.failures) == before, tally.failures[before:]
+                occt_off += 1
+    assert tally.ratio[2] <= acc.FACTOR and tally.ratio[3] <= acc.FACTOR
+    print(f"{occt_off} points where splinecad and OCCT differ beyond rounding;"
+          f" OCCT's worst error there: {tally.occt_ulps[2]:.0f} (D2),"
+          f" {tally.occt_ulps[3]:.0f} (D3) ulps of the natural scale")
 
 
 def test_corpus_round_trip(step_corpus: list[Path], tmp_path: Path) -> None:

@@ -53,3 +53,41 @@ def test_a_forked_child_can_evaluate_after_the_parent_did() -> None:
                          timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "ok"
+
+
+def test_first_evaluation_of_a_fresh_curve_from_many_threads() -> None:
+    """repro_thread_race_eval_cache: the evaluation cache was filled in two steps, so a
+    thread could see ``bp`` without ``bpidx`` (KeyError).  It is now built whole and
+    published with one assignment.  A tiny switch interval makes the window easy to hit."""
+    rng = np.random.default_rng(0)
+    pts = rng.uniform(-1, 1, (40, 3))
+    kv = knots.clamped_uniform(40, 3)
+    t = np.linspace(0, 1, 50)
+    errors: list[str] = []
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)
+    try:
+        for _ in range(150):
+            c = BSplineCurve(pts, kv, 3)  # fresh: empty cache
+            ref = BSplineCurve(pts, kv, 3).derivatives(t, 2)
+            barrier = threading.Barrier(6)
+
+            def work(c: BSplineCurve = c, ref: np.ndarray = ref,
+                     barrier: threading.Barrier = barrier) -> None:
+                try:
+                    barrier.wait()
+                    got = c.derivatives(t, 2)
+                    if not np.array_equal(got, ref):
+                        errors.append("different result")
+                    c(t)
+                except Exception as exc:  # noqa: BLE001 - any exception is the failure
+                    errors.append(f"{type(exc).__name__}: {exc}")
+
+            threads = [threading.Thread(target=work) for _ in range(6)]
+            for th in threads:
+                th.start()
+            for th in threads:
+                th.join(timeout=60)
+    finally:
+        sys.setswitchinterval(old)
+    assert errors == []

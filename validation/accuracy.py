@@ -10,11 +10,16 @@ OCCT vs exact on the shared STEP corpus and the battery) and by the tests.
   that the evaluation uses (right or left limit at a knot) is touched, so a
   point costs O(p^2) rational operations whatever the curve's size.
 * **Natural scale** (:func:`natural_scales`): what rounding of D^k is
-  proportional to -- the magnitude of the span's k-th differenced control
-  points with their knot factors ``(p-k+1) / (t_{i+p+1} - t_{i+k})``
-  (for a NURBS curve the quotient-rule bound built from the homogeneous
-  differences, divided by the span's smallest weight).  Not the curve's size:
-  next to a short span D^k grows like ``1 / h^k``, and so does its rounding.
+  proportional to -- the magnitude of the span's differenced control points
+  carried through the k-th derivative's knot factors
+  ``(p-k+1) / (t_{i+p+1} - t_{i+k})`` (a first-order bound on how one
+  rounding per difference propagates; for a NURBS curve the quotient-rule
+  bound built from the homogeneous differences, divided by the span's
+  smallest weight).  Not the curve's size: next to a short span D^k grows
+  like ``1 / h^k``, and so does its rounding; and not the size of D^k's own
+  differenced control points either, which can be far smaller than the
+  rounding every differencing evaluator (OCCT's included) commits when the
+  differences cancel.
 * **Verdict** (:func:`compare`): splinecad's error at a point is acceptable
   when it is at most ``FACTOR`` times OCCT's error there or at most
   ``FLOOR_ULPS`` units of ``2^-52`` of the natural scale (two correct
@@ -27,11 +32,12 @@ Examples
 >>> [float(v[0]) for v in exact_local(c, 0.5, 2)]
 [1.25, 3.0, 2.0]
 >>> natural_scales(c, 0.5, 2).tolist()
-[3.0, 4.0, 2.0]
+[3.0, 4.0, 6.0]
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -143,40 +149,69 @@ def exact_local(curve: BSplineCurve, u: float, n: int, side: str = "right") -> l
 
 
 def natural_scales(curve: BSplineCurve, u: float, n: int, side: str = "right") -> np.ndarray:
-    """The natural scale S_k of D^k (k = 0..n) at ``u``: see the module docstring."""
+    """The natural scale S_k of D^k (k = 0..n) at ``u``: see the module docstring.
+
+    The first-order bound on how rounding propagates through the span's
+    differences: with ``B_0 = |P_r|`` and
+    ``B_k,r = (p - k + 1) (B_{k-1,r} + B_{k-1,r+1}) / (t_{s+r+1} - t_{s-p+r+k})``,
+    except that first differences of the (exact) control points count with
+    their own size ``|P^(1)_r|`` (a difference of two floats is rounded
+    relative to itself).  For a NURBS curve the homogeneous points
+    ``(P_r - P_0) w_r`` are products, rounded relative to themselves, so their
+    differences propagate from order 0; the weights are exact data; the
+    quotient rule then gives ``S_k = (A_k + sum_i binom(k, i) W_i S_{k-i}) / min w``.
+    Computed with coordinates, weights and knots divided by powers of two
+    (exactly; S_k is homogeneous in each), so it is finite wherever the data are.
+    """
     s = _span(curve, float(u), side)
     p = curve.degree
-    kn = [float(x) for x in curve.knots[s - p: s + p + 1]]
+    kn = np.asarray(curve.knots[s - p: s + p + 1], dtype=float)
     ctrl = np.asarray(curve.control_points[s - p: s + 1], dtype=float)
+    ca = math.frexp(float(np.abs(ctrl).max()))[1]
+    ka = math.frexp(float(np.abs(kn).max()))[1]
+    ctrl = np.ldexp(ctrl, -ca)
+    kn = np.ldexp(kn, -ka)
     out = np.zeros(n + 1)
     out[0] = float(np.abs(ctrl).max())
-    if curve.weights is None:
-        cur = ctrl
+
+    def propagate(b0: np.ndarray, exact_first: np.ndarray | None) -> list[float]:
+        """max_r B_k,r for k = 0..min(n, p) from per-point magnitudes b0 (rows)."""
+        sizes = [float(b0.max())]
+        cur = b0
         for k in range(1, min(n, p) + 1):
             dt = np.array([kn[p + r + 1] - kn[r + k] for r in range(p - k + 1)])
-            cur = (p - k + 1) * (np.diff(cur, axis=0) / dt[:, None])
-            out[k] = float(np.abs(cur).max())
-        return out
-    w = np.asarray(curve.weights[s - p: s + 1], dtype=float)
-    with np.errstate(over="ignore"):
-        hom = np.hstack([(ctrl - ctrl[0]) * w[:, None], w[:, None]])
-    a_k = [float(np.abs(hom[:, :-1]).max())]
-    w_k = [float(w.max())]
-    cur = hom
-    for k in range(1, min(n, p) + 1):
-        dt = np.array([kn[p + r + 1] - kn[r + k] for r in range(p - k + 1)])
-        cur = (p - k + 1) * (np.diff(cur, axis=0) / dt[:, None])
-        a_k.append(float(np.abs(cur[:, :-1]).max()))
-        w_k.append(float(np.abs(cur[:, -1]).max()))
-    a_k += [0.0] * (n + 1 - len(a_k))
-    w_k += [0.0] * (n + 1 - len(w_k))
-    wmin = float(w.min())
-    rel = [float(np.abs(ctrl - ctrl[0]).max())]
-    for k in range(1, n + 1):
-        acc = a_k[k] + sum(comb(k, i) * w_k[i] * rel[k - i] for i in range(1, k + 1))
-        rel.append(acc / wmin)
-    out[1:] = rel[1:]
-    return out
+            if k == 1 and exact_first is not None:
+                cur = p * np.abs(np.diff(exact_first, axis=0)) / dt[:, None]
+            else:
+                cur = (p - k + 1) * (cur[1:] + cur[:-1]) / dt[:, None]
+            sizes.append(float(cur.max()))
+        return sizes + [0.0] * (n + 1 - len(sizes))
+
+    if curve.weights is None:
+        out[1:] = propagate(np.abs(ctrl), ctrl)[1:]
+    else:
+        w = np.asarray(curve.weights[s - p: s + 1], dtype=float)
+        w = np.ldexp(w, -math.frexp(float(w.max()))[1])
+        rel_pts = ctrl - ctrl[0]
+        a_k = propagate(np.abs(rel_pts * w[:, None]), None)
+        w_k = propagate(w[:, None], w[:, None])
+        wmin = float(w.min())
+        rel = [float(np.abs(rel_pts).max())]
+        for k in range(1, n + 1):
+            acc = a_k[k] + sum(comb(k, i) * w_k[i] * rel[k - i] for i in range(1, k + 1))
+            rel.append(acc / wmin if wmin > 0 else math.inf)
+        out[1:] = rel[1:]
+    return np.array([_ldexp(float(v), ca - ka * k) for k, v in enumerate(out)])
+
+
+def _ldexp(v: float, e: int) -> float:
+    """v 2^e, inf where that overflows (math.ldexp raises instead)."""
+    if not math.isfinite(v):
+        return v
+    try:
+        return math.ldexp(v, e)
+    except OverflowError:
+        return math.inf
 
 
 def sample_parameters(curve: BSplineCurve, rng: np.random.Generator, per_span: int = 2,
@@ -234,6 +269,7 @@ class Tally:
     worst: list[Any] = field(default_factory=list)  # where the worst ratio was seen
     points: int = 0
     failures: list[Any] = field(default_factory=list)
+    no_occt: int = 0  # evaluations OCCT could not take (compared with the floor only)
 
     def __post_init__(self) -> None:
         z = [0.0] * (self.orders + 1)
@@ -266,15 +302,24 @@ def compare(curve: BSplineCurve, params: list[tuple[float, str]], n: int, tally:
                 else evaluate(t, n, side))
         theirs = None
         if occt:
+            from splinecad.errors import SplineError
             from splinecad.occ import occ_derivatives
 
-            theirs = occ_derivatives(curve, t, n, side=side)  # type: ignore[arg-type]
+            try:
+                theirs = occ_derivatives(curve, t, n, side=side)  # type: ignore[arg-type]
+            except SplineError:  # a curve OCCT cannot hold (dimension, multiplicity)
+                tally.no_occt += 1
+        points = None
+        if evaluate is None and side == "right":  # the points-only path too
+            points = curve(t)
         for j, x in enumerate(xs):
             ex = exact_local(curve, x, n, side)
             sc = natural_scales(curve, x, n, side)
             tally.points += 1
             for k in range(n + 1):
                 e_s = max(_err(ours[j, k, c], ex[k][c]) for c in range(curve.dim))
+                if k == 0 and points is not None:
+                    e_s = max(e_s, max(_err(points[j, c], ex[0][c]) for c in range(curve.dim)))
                 e_o = (max(_err(theirs[j, k, c], ex[k][c]) for c in range(curve.dim))
                        if theirs is not None else 0.0)
                 floor = FLOOR_ULPS * EPS * sc[k]
