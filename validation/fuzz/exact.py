@@ -1,7 +1,8 @@
 """The fuzz referee: 256-bit evaluation of the same curve, with a conditioning bound.
 
 Every float of the curve (knots, control points, weights, the parameter) is
-taken exactly into mpmath at 256 bits; the curve's derivatives come from the
+taken exactly into 256-bit binary floating point (MPFR through gmpy2, or mpmath
+when gmpy2 is missing: the same arithmetic); the curve's derivatives come from the
 differenced control points (The NURBS Book, eq. 3.8) evaluated by de Boor's
 algorithm, and for NURBS from the homogeneous curve and the quotient rule
 (A4.2).  Next to each exact value this module computes the rounding error that
@@ -33,14 +34,27 @@ from dataclasses import dataclass
 from math import comb
 from typing import Any
 
-import mpmath
 import numpy as np
 
 from splinecad import BSplineCurve
 
-_CTX = mpmath.MPContext()
-_CTX.prec = 256
-MPF = _CTX.mpf
+try:  # MPFR through gmpy2: the same 256-bit arithmetic as mpmath's, several times faster
+    import gmpy2
+
+    _GCTX = gmpy2.context(gmpy2.get_context(), precision=256)
+    gmpy2.set_context(_GCTX)
+    MPF: Any = gmpy2.mpfr
+    floor: Any = gmpy2.floor
+    acos: Any = gmpy2.acos
+except ImportError:  # pragma: no cover - gmpy2 is in the test extra
+    import mpmath
+
+    _CTX = mpmath.MPContext()
+    _CTX.prec = 256
+    MPF = _CTX.mpf
+    floor = _CTX.floor
+    acos = _CTX.acos
+MPF_TYPE = type(MPF(0))
 EPS = 2.0 ** -53
 TINY_SUB = 2.0 ** -1074
 FMAX = MPF(np.finfo(np.float64).max)
@@ -139,12 +153,12 @@ def _derivative_levels(kn: list[Any], pts: list[list[Any]], p: int, s: int, u: A
 def reference(curve: BSplineCurve, u: Any, n: int, side: str = "right") -> Reference:
     """Exact D^0..D^n of ``curve`` at ``u`` (inside the domain) with float64 error bounds.
 
-    ``u`` is a float or an mpmath number (e.g. an exactly wrapped parameter).
+    ``u`` is a float or a 256-bit number (e.g. an exactly wrapped parameter).
     """
     kn = [MPF(float(x)) for x in curve.knots]
     p = curve.degree
     nc = curve.n_control
-    uu = u if isinstance(u, type(MPF(0))) else MPF(float(u))
+    uu = u if isinstance(u, MPF_TYPE) else MPF(float(u))
     s = _span(kn, p, nc, uu, side)
     ctrl = np.asarray(curve.control_points)[s - p: s + 1]
     dim = ctrl.shape[1]

@@ -19,7 +19,7 @@ import numpy as np
 
 from splinecad import BSplineCurve
 
-from .exact import EPS, FMAX, MPF, TINY_SUB, Reference, compare, reference
+from .exact import EPS, FMAX, MPF, TINY_SUB, Reference, acos, compare, floor, reference
 
 Problem = tuple[str, str, str]
 WRONG = "wrong-result"
@@ -155,9 +155,7 @@ def derivatives(ns: dict[str, Any], args: dict[str, Any]) -> list[Problem]:
 
 
 def _mod(x: Any, period: Any) -> Any:
-    import mpmath
-
-    return x - period * mpmath.floor(x / period)
+    return x - period * floor(x / period)
 
 
 def operation(ns: dict[str, Any], args: dict[str, Any]) -> list[Problem]:
@@ -395,12 +393,10 @@ def _join(first: Any, r: Any, kind: str) -> list[Problem]:
                  f"cos = {float(dot / (nl * nn)) if nn else 'nan'}")]
     # the new point end + s * leg is rounded relative to its own size, and the leg itself
     # is a rounded difference: the direction may turn by that much relative to the legs
-    import mpmath
-
     big = max(abs(MPF(float(v))) for v in np.concatenate([r.control_points[:2].ravel(),
                                                           first.control_points[-2:].ravel()]))
     allowed = 8 * EPS * big * (1 / nn + 1 / nl) * len(leg) + 8 * EPS
-    angle = mpmath.acos(min(MPF(1), dot / (nl * nn)))
+    angle = acos(min(MPF(1), dot / (nl * nn)))
     if angle > allowed:
         return [(WRONG, f"bezier.join {kind}: legs not collinear and aligned",
                  f"angle {float(angle):.3g} > {float(allowed):.3g}")]
