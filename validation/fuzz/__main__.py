@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import time
 from pathlib import Path
@@ -42,11 +43,18 @@ def main(argv: list[str] | None = None) -> int:
     print(f"splinecad fuzz: {args.inputs} inputs, seed {seed}, {args.jobs} workers",
           file=sys.stderr, flush=True)
     progress = sys.stderr.isatty() if args.progress is None else args.progress
+
+    def stop(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, stop)
     res = run(args.inputs, seed=seed, jobs=args.jobs, batch=args.batch,
               input_limit=args.input_limit, batch_limit=args.batch_limit,
               only=args.generator, start=args.start, progress=progress)
     meta = {"inputs": res.inputs, "seed": seed, "jobs": args.jobs, "wall": res.wall,
+            "cpu": res.cpu,
             "restarts": res.restarts, "start": args.start, "generators": args.generator,
+            "interrupted": res.interrupted,
             "command": "python -m validation.fuzz " + " ".join(argv or sys.argv[1:])}
     jpath, mpath = write(args.out, meta, res.outcomes, res.findings)
     counts = counts_by_kind(res.findings)

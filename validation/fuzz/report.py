@@ -56,20 +56,26 @@ def write(out: Path, meta: dict[str, Any], outcomes: dict[str, dict[str, int]],
 def summary_text(meta: dict[str, Any], outcomes: dict[str, dict[str, int]],
                  counts: dict[str, int], distinct: dict[str, int],
                  groups: list[dict[str, Any]], *, reproducers: bool = True) -> str:
+    cpu = meta.get("cpu", 0.0)
     lines = [f"# splinecad fuzz: {meta['inputs']} inputs, seed {meta['seed']}", "",
              f"{meta['wall']:.0f} s wall on {meta['jobs']} workers"
              f" ({meta['inputs'] / max(meta['wall'], 1e-9):.1f} inputs/s),"
-             f" {meta['restarts']} worker restarts.", "",
+             f" {cpu:.0f} CPU s in the workers ({meta['inputs'] / max(cpu, 1e-9):.1f} inputs"
+             f" per CPU second), {meta['restarts']} worker restarts"
+             + (" (interrupted: the inputs finished before the stop)." if meta.get("interrupted")
+                else "."), "",
              "| kind | findings | distinct |", "| --- | ---: | ---: |"]
     for k in KINDS:
         lines.append(f"| {k} | {counts.get(k, 0)} | {distinct.get(k, 0)} |")
     lines += ["", "| family | inputs | passed | refused (allowed) | rejected (bad input)"
-              " | failed |",
-              "| --- | ---: | ---: | ---: | ---: | ---: |"]
+              " | failed | CPU ms/input |",
+              "| --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for fam in sorted(outcomes):
         o = outcomes[fam]
-        lines.append(f"| {fam} | {sum(o.values())} | {o.get('passed', 0)} | {o.get('refused', 0)}"
-                     f" | {o.get('rejected', 0)} | {o.get('failed', 0)} |")
+        n = sum(v for k, v in o.items() if k != "cpu_us")
+        lines.append(f"| {fam} | {n} | {o.get('passed', 0)} | {o.get('refused', 0)}"
+                     f" | {o.get('rejected', 0)} | {o.get('failed', 0)}"
+                     f" | {o.get('cpu_us', 0) / 1000 / max(n, 1):.1f} |")
     if reproducers:
         lines += ["", "## Distinct findings (one minimal reproducer each)", ""]
         for g in groups:

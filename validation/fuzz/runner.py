@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import resource
 import sys
 import tempfile
 import time
@@ -32,6 +33,8 @@ class RunResult:
     findings: list[dict[str, Any]] = field(default_factory=list)
     wall: float = 0.0
     restarts: int = 0
+    cpu: float = 0.0  # CPU seconds of the workers (and their isolated children)
+    interrupted: bool = False
 
 
 class _Worker:
@@ -66,6 +69,8 @@ def run(inputs: int, *, seed: int, jobs: int = 2, batch: int = 40, input_limit: 
         queue.append(idx[i: i + batch])
     result = RunResult()
     t0 = time.monotonic()
+    usage0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu0 = usage0.ru_utime + usage0.ru_stime
     workers = [_Worker(ctx, seed, only, input_limit, os.path.join(tmp_root, f"w{k}"))
                for k in range(jobs)]
     next_id = 0
@@ -85,7 +90,7 @@ def run(inputs: int, *, seed: int, jobs: int = 2, batch: int = 40, input_limit: 
             queue.appendleft(rest)
 
     try:
-        while done < inputs:
+        while done < inputs and not result.interrupted:
             for w in workers:
                 if w.ready and w.batch is None and queue:
                     w.batch = (next_id, queue.popleft())
@@ -105,7 +110,8 @@ def run(inputs: int, *, seed: int, jobs: int = 2, batch: int = 40, input_limit: 
                             w.ready = True
                         elif msg[0] == "done":
                             _, _, outcomes, found = msg
-                            n = sum(sum(v.values()) for v in outcomes.values())
+                            n = sum(c for v in outcomes.values() for k, c in v.items()
+                                    if k != "cpu_us")
                             done += n
                             _merge(result.outcomes, outcomes)
                             result.findings.extend(found)
@@ -124,6 +130,9 @@ def run(inputs: int, *, seed: int, jobs: int = 2, batch: int = 40, input_limit: 
                         case = generate(seed, cur, set(only) if only else None)
                         sig = f"killed by signal {-code}" if code and code < 0 else f"exit {code}"
                         result.findings.append(finding(case, CRASH, sig, "worker died"))
+                        if progress:
+                            print(f"  crash: input {cur} ({case.function}) {sig}",
+                                  file=sys.stderr, flush=True)
                         _merge(result.outcomes, {case.family: {"failed": 1}})
                         done += 1
                         requeue_after(w, cur)
@@ -141,6 +150,9 @@ def run(inputs: int, *, seed: int, jobs: int = 2, batch: int = 40, input_limit: 
                     why = (f"no answer in {input_limit:g} s" if running > input_limit else
                            f"batch over {batch_limit:g} s")
                     result.findings.append(finding(case, HANG, why, "worker killed"))
+                    if progress:
+                        print(f"  hang: input {case.index} ({case.function}) {why}",
+                              file=sys.stderr, flush=True)
                     _merge(result.outcomes, {case.family: {"failed": 1}})
                     done += 1
                     requeue_after(w, case.index)
@@ -149,7 +161,10 @@ def run(inputs: int, *, seed: int, jobs: int = 2, batch: int = 40, input_limit: 
                 last_print = time.monotonic()
                 el = last_print - t0
                 print(f"  {done}/{inputs} inputs, {el:.0f} s, {done / max(el, 1e-9):.1f}/s,"
-                      f" {len(result.findings)} findings", file=sys.stderr, flush=True)
+                      f" {len(result.findings)} findings, {result.restarts} worker restarts",
+                      file=sys.stderr, flush=True)
+    except KeyboardInterrupt:  # stop early: the inputs finished so far are reported
+        result.interrupted = True
     finally:
         for w in workers:
             try:
@@ -165,6 +180,8 @@ def run(inputs: int, *, seed: int, jobs: int = 2, batch: int = 40, input_limit: 
         shutil.rmtree(tmp_root, ignore_errors=True)
     result.inputs = done
     result.wall = time.monotonic() - t0
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    result.cpu = usage.ru_utime + usage.ru_stime - cpu0
     return result
 
 

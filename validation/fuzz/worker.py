@@ -219,6 +219,7 @@ def worker_main(conn: Any, seed: int, only: list[str] | None, state: Any,
     """Serve batches of input indices from ``conn`` until it sends None."""
     from .generators import generate
 
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C stops the parent, which stops us
     os.makedirs(tmp, exist_ok=True)
     tempfile.tempdir = tmp
     # OCCT's STEP reader prints its diagnostics on the C-level stdout: silence it
@@ -240,6 +241,7 @@ def worker_main(conn: Any, seed: int, only: list[str] | None, state: Any,
             case = generate(seed, index, onlyset)
             state[1] = time.time()
             state[0] = float(index)
+            cpu = time.process_time()
             if case.isolate:
                 outcome, found = run_isolated(case, base, isolated_limit)
             else:
@@ -248,6 +250,7 @@ def worker_main(conn: Any, seed: int, only: list[str] | None, state: Any,
             findings.extend(found)
             fam = outcomes.setdefault(case.family, {})
             fam[outcome] = fam.get(outcome, 0) + 1
+            fam["cpu_us"] = fam.get("cpu_us", 0) + int(1e6 * (time.process_time() - cpu))
         _clean(tmp)
         conn.send(("done", batch_id, outcomes, findings))
 
