@@ -35,9 +35,27 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._inputs import as_degree, as_float_array
 from .bspline import BSplineCurve
+from .errors import KnotVectorError, SplineError
 
 __all__ = ["render_curve", "plot_curve", "plot_basis", "plot_errors"]
+
+
+def _view_frame(points: np.ndarray) -> tuple[np.ndarray, float]:
+    """Centre of the bounding box and a power-of-two scale of its half-size (overflow-free)."""
+    lo = points.min(axis=0)
+    hi = points.max(axis=0)
+    origin = lo / 2 + hi / 2
+    half = float(np.max(hi / 2 - lo / 2))
+    if not half > 0:
+        half = float(np.max(np.abs(origin))) or 1.0
+    return origin, float(2.0 ** np.frexp(half)[1])
+
+
+def _to_frame(x: np.ndarray, origin: np.ndarray, scale: float) -> np.ndarray:
+    """``(x - origin) / scale`` without overflow in the difference (scale is a power of two)."""
+    return x / scale - origin / scale
 
 
 def _hull_faces(points: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
@@ -96,13 +114,19 @@ def render_curve(curve: BSplineCurve, *, window_size: tuple[int, int] = (640, 48
         out[..., : a.shape[-1]] = a[..., :3]
         return out
 
+    if not isinstance(curve, BSplineCurve):
+        raise SplineError(f"curve must be a BSplineCurve, got {type(curve).__name__}")
     a, b = curve.domain
     u = np.linspace(a, b, 600)
-    pts = pad(curve(u))
-    ctrl = pad(curve.control_points)
     distinct = np.unique(curve.knots)
     distinct = distinct[(distinct >= a) & (distinct <= b)]
-    knots_xyz = pad(curve(distinct))
+    # VTK works in squared lengths (bounds, picking, normals) and crashes on data near the
+    # ends of the float range: draw the picture of the same curve moved to the origin and
+    # scaled by a power of two (the view frames the curve, so the picture is the same)
+    origin, scale = _view_frame(curve.control_points)
+    pts = pad(_to_frame(curve(u), origin, scale))
+    ctrl = pad(_to_frame(curve.control_points, origin, scale))
+    knots_xyz = pad(_to_frame(curve(distinct), origin, scale))
     plotter = pv.Plotter(off_screen=True, window_size=list(window_size))
     plotter.set_background("white")  # type: ignore[arg-type]
     plotter.add_mesh(pv.lines_from_points(pts), color="black", line_width=3)
@@ -234,9 +258,15 @@ def plot_basis(knots: ArrayLike, degree: int, *, title: str | None = None,
     from . import basis
     from . import knots as _knots
 
-    k = np.asarray(knots, dtype=np.float64)
-    p = int(degree)
+    k = as_float_array(knots, "knots", ndim=1)
+    p = as_degree(degree)
     n = k.size - p - 1
+    if n < p + 1:
+        raise KnotVectorError(
+            f"knots: {k.size} knots give {n} basis functions of degree {p}; at least"
+            f" degree + 1 = {p + 1} are needed ({2 * p + 2} knots)"
+        )
+    _knots.validate(k, p, n)
     a, b = k[p], k[n]
     u = np.linspace(a, b, 800)
     span = _knots.find_span(k, p, u)
