@@ -34,7 +34,8 @@ _LAZY = {
     "join_continuity": "continuity",
 }
 _LAZY_MODULES = {"occ", "step", "strategies", "plot", "continuity", "interpolate",
-                 "bezier", "hermite", "cardinal", "cli"}
+                 "bezier", "hermite", "cardinal", "cli", "conics", "length", "geometry",
+                 "projection"}
 
 __all__ = ["BSplineCurve", "SplineError", "basis", "errors", "hermite", "knots", *sorted(_LAZY)]
 

@@ -1,0 +1,374 @@
+"""Arc length: ``length``, ``parameter_at_length`` and ``equal_length_parameters``.
+
+The length ``s(t) = integral_a^t |C'(u)| du`` is integrated by adaptive
+16-point Gauss-Legendre quadrature on every non-empty knot span.  Before
+integrating, each span is also split where the speed ``|C'|`` has a local
+minimum (a sign change of ``C' . C''`` from negative to positive, located by
+bisection): at a cusp, where ``C'`` vanishes, the speed has a kink, and a kink
+at an interval's end costs Gauss-Legendre nothing, while a kink inside it
+limits the convergence to O(h^2).  Each interval is then bisected until its
+estimate agrees with the sum of its halves to ``1e-14`` of the curve's length
+(weighted by the interval's share of the domain), so the result is accurate to
+about ``1e-13`` relative, at cusps and on rational curves too.
+
+The partition and the running sums are computed once per curve and cached;
+``parameter_at_length`` solves ``s(t) = s`` by Newton's method safeguarded by
+bisection inside the interval holding ``s``.
+
+Examples
+--------
+>>> from splinecad import BSplineCurve
+>>> cusp = BSplineCurve([[0, 0, 0], [1, 0, 0], [0, 0, 0], [0, 0, 0]], [0] * 4 + [1] * 4, 3)
+>>> abs(cusp.length() - 8 / 9) < 1e-15       # out to x = 4/9 and back
+True
+>>> round(float(cusp.parameter_at_length(4 / 9)), 15)   # the cusp, where it turns
+0.333333333333333
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._inputs import as_count, as_float_array, fmt
+from .errors import DomainError, SplineError
+
+if TYPE_CHECKING:
+    from .bspline import BSplineCurve
+
+__all__ = ["curve_length", "parameter_at_length", "equal_length_parameters"]
+
+FloatArray = NDArray[np.float64]
+
+#: Gauss-Legendre nodes and weights on [0, 1].
+_GL_N = 16
+_x, _w = np.polynomial.legendre.leggauss(_GL_N)
+_GL_X = (_x + 1.0) / 2.0
+_GL_W = _w / 2.0
+#: Relative accuracy asked of every interval (weighted by its share of the domain).
+_RTOL = 1e-14
+#: The most bisections of one interval (reached only at unresolved singularities).
+_MAX_DEPTH = 60
+#: Active intervals beyond which every interval is accepted (a noise guard).
+_MAX_INTERVALS = 200_000
+#: Samples per span when looking for minima of the speed.
+_MIN_SAMPLES = 8
+
+
+def _speed(curve: BSplineCurve, u: FloatArray) -> FloatArray:
+    d = curve.derivatives(u, 1)
+    return np.asarray(np.linalg.norm(d[..., 1, :], axis=-1), dtype=np.float64)
+
+
+def _gauss(curve: BSplineCurve, lo: FloatArray, hi: FloatArray) -> FloatArray:
+    """16-point Gauss-Legendre estimates of the length over each [lo, hi]."""
+    return _gauss_max(curve, lo, hi)[0]
+
+
+def _gauss_max(curve: BSplineCurve, lo: FloatArray,
+               hi: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Gauss-Legendre estimates over each [lo, hi] and the largest speed at its nodes."""
+    if lo.size == 0:
+        return np.zeros(0), np.zeros(0)
+    h = hi - lo
+    u = lo[:, None] + h[:, None] * _GL_X[None, :]
+    v = _speed(curve, u)
+    return np.asarray((v @ _GL_W) * h, dtype=np.float64), v.max(axis=1)
+
+
+def _speed_minima(curve: BSplineCurve, breaks: FloatArray) -> FloatArray:
+    """Parameters strictly inside the spans where the speed has a local minimum."""
+    m = max(_MIN_SAMPLES, 2 * curve.degree + 2)
+    s = np.linspace(0.0, 1.0, m + 1)[1:-1]
+    lo, hi = breaks[:-1], breaks[1:]
+    u = lo[:, None] + (hi - lo)[:, None] * s[None, :]
+    # the span ends with the limits from inside the span
+    ends_r = curve.derivatives(lo, 2)
+    ends_l = curve.derivatives(hi, 2, side="left")
+    mid = curve.derivatives(u, 2)
+    g_mid = np.einsum("...i,...i->...", mid[..., 1, :], mid[..., 2, :])
+    g0 = np.einsum("...i,...i->...", ends_r[..., 1, :], ends_r[..., 2, :])
+    g1 = np.einsum("...i,...i->...", ends_l[..., 1, :], ends_l[..., 2, :])
+    g = np.hstack([g0[:, None], g_mid, g1[:, None]])
+    uu = np.hstack([lo[:, None], u, hi[:, None]])
+    sign_change = (g[:, :-1] < 0) & (g[:, 1:] >= 0)
+    if not sign_change.any():
+        return np.zeros(0)
+    i, j = np.nonzero(sign_change)
+    a = uu[i, j].copy()
+    b = uu[i, j + 1].copy()
+    for _ in range(64):  # bisection on the sign of C' . C''
+        c = 0.5 * (a + b)
+        if not ((c > a) & (c < b)).any():
+            break
+        d = curve.derivatives(c, 2)
+        gc = np.einsum("...i,...i->...", d[..., 1, :], d[..., 2, :])
+        neg = gc < 0
+        a = np.where(neg, c, a)
+        b = np.where(neg, b, c)
+    root = 0.5 * (a + b)
+    # keep roots strictly inside their span
+    inside = (root > lo[i]) & (root < hi[i])
+    return np.asarray(root[inside], dtype=np.float64)
+
+
+def _partition(curve: BSplineCurve) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The cached adaptive partition: interval starts, ends, lengths and running sums."""
+    cache = curve._cache
+    got = cache.get("arclength")
+    if got is not None:
+        return got  # type: ignore[no-any-return]
+    a, b = curve.domain
+    data = curve._eval_data()
+    breaks = np.array(data["bp"], dtype=np.float64)
+    extra = _speed_minima(curve, breaks)
+    if extra.size:
+        breaks = np.unique(np.concatenate([breaks, extra]))
+    lo, hi = breaks[:-1], breaks[1:]
+    whole = _gauss(curve, lo, hi)
+    total = float(whole.sum())
+    width = b - a
+    # the rounding floor of the speed: derivatives carry errors of a few ulps of the
+    # control points' magnitude over the span width (large when the curve is far from
+    # the origin compared with its size), so no interval is refined below that
+    pmax = float(np.abs(curve.control_points).max())
+    span = np.diff(np.array(data["bp"], dtype=np.float64))
+    span_of = np.searchsorted(np.array(data["bp"]), 0.5 * (lo + hi), side="right") - 1
+    span_h = span[np.clip(span_of, 0, span.size - 1)]
+    done_lo: list[FloatArray] = []
+    done_hi: list[FloatArray] = []
+    done_v: list[FloatArray] = []
+    depth = 0
+    eps = float(np.finfo(float).eps)
+    while lo.size:
+        mid = 0.5 * (lo + hi)
+        left, vl = _gauss_max(curve, lo, mid)
+        right, vr = _gauss_max(curve, mid, hi)
+        err = np.abs(whole - (left + right))
+        h = hi - lo
+        with np.errstate(over="ignore", invalid="ignore"):
+            floor = 64 * eps * h * (np.maximum(vl, vr) + curve.degree * pmax / span_h)
+        tol = np.maximum(_RTOL * max(total, 0.0) * h / width, np.nan_to_num(floor))
+        ok = (err <= tol) | (depth >= _MAX_DEPTH) | ~((mid > lo) & (mid < hi))
+        if lo.size > _MAX_INTERVALS:
+            ok[:] = True
+        if ok.any():
+            done_lo += [lo[ok], mid[ok]]
+            done_hi += [mid[ok], hi[ok]]
+            done_v += [left[ok], right[ok]]
+        keep = ~ok
+        lo = np.concatenate([lo[keep], mid[keep]])
+        hi = np.concatenate([mid[keep], hi[keep]])
+        whole = np.concatenate([left[keep], right[keep]])
+        span_h = np.concatenate([span_h[keep], span_h[keep]])
+        depth += 1
+    los = np.concatenate(done_lo)
+    order = np.argsort(los, kind="stable")
+    los = los[order]
+    his = np.concatenate(done_hi)[order]
+    vals = np.concatenate(done_v)[order]
+    cum = _compensated_cumsum(vals)
+    out = (los, his, vals, cum)
+    cache["arclength"] = out
+    return out
+
+
+def _compensated_cumsum(values: FloatArray) -> FloatArray:
+    """``[0, v0, v0 + v1, ...]`` with Kahan-Babuska (Neumaier) compensation."""
+    out = np.empty(values.size + 1)
+    out[0] = 0.0
+    s = 0.0
+    comp = 0.0
+    for i, v in enumerate(values.tolist()):
+        t = s + v
+        if abs(s) >= abs(v):
+            comp += (s - t) + v
+        else:
+            comp += (v - t) + s
+        s = t
+        out[i + 1] = s + comp
+    return out
+
+
+def _check_parameters(curve: BSplineCurve, t: ArrayLike, name: str) -> FloatArray:
+    u = as_float_array(t, name)
+    a, b = curve.domain
+    if u.size and (u.min() < a or u.max() > b):
+        bad = u.min() if u.min() < a else u.max()
+        raise DomainError(f"{name} = {fmt(bad)} lies outside the domain [{fmt(a)}, {fmt(b)}]")
+    return u
+
+
+def _from_start(curve: BSplineCurve, u: FloatArray) -> tuple[FloatArray, NDArray[np.intp]]:
+    """Per parameter: the index of its interval and the length from that interval's start."""
+    los, his, _, _ = _partition(curve)
+    i = np.clip(np.searchsorted(los, u, side="right") - 1, 0, los.size - 1)
+    part = _gauss(curve, los[i], u)
+    return part, i
+
+
+def curve_length(curve: BSplineCurve, t0: ArrayLike | None = None,
+                 t1: ArrayLike | None = None) -> Any:
+    """The arc length of ``curve`` from ``t0`` to ``t1`` (default: the whole domain).
+
+    Parameters
+    ----------
+    curve : BSplineCurve
+    t0, t1 : float or array_like, optional
+        Parameters inside the domain with ``t0 <= t1`` (broadcast together).
+
+    Returns
+    -------
+    float or ndarray
+        A float for scalar (or omitted) parameters, else the broadcast shape.
+
+    Raises
+    ------
+    DomainError
+        A parameter outside the domain, or ``t0 > t1``.
+
+    Examples
+    --------
+    >>> from splinecad import BSplineCurve
+    >>> line = BSplineCurve([[0.0, 0.0], [3.0, 4.0]], [0, 0, 1, 1], 1)
+    >>> line.length(), line.length(0.5), line.length([0.0, 0.2], 0.6)
+    (5.0, 2.5, array([3., 2.]))
+    """
+    a, b = curve.domain
+    u0 = _check_parameters(curve, a if t0 is None else t0, "t0")
+    u1 = _check_parameters(curve, b if t1 is None else t1, "t1")
+    try:
+        u0, u1 = np.broadcast_arrays(u0, u1)
+    except ValueError:
+        raise SplineError(
+            f"t0 and t1 must broadcast together; got shapes {u0.shape} and {u1.shape}"
+        ) from None
+    if (u0 > u1).any():
+        k = int(np.argmax((u0 > u1).ravel()))
+        raise DomainError(
+            f"length needs t0 <= t1; got t0 = {fmt(u0.ravel()[k])} > t1 = {fmt(u1.ravel()[k])}"
+        )
+    shape = u0.shape
+    f0 = np.ascontiguousarray(u0.ravel())
+    f1 = np.ascontiguousarray(u1.ravel())
+    los, his, vals, cum = _partition(curve)
+    i0 = np.clip(np.searchsorted(los, f0, side="right") - 1, 0, los.size - 1)
+    i1 = np.clip(np.searchsorted(los, f1, side="right") - 1, 0, los.size - 1)
+    same = i0 == i1
+    out = np.empty(f0.size)
+    out[same] = _gauss(curve, f0[same], f1[same])
+    diff = ~same
+    if diff.any():
+        j0, j1 = i0[diff], i1[diff]
+        head = _gauss(curve, f0[diff], his[j0])
+        tail = _gauss(curve, los[j1], f1[diff])
+        out[diff] = head + (cum[j1] - cum[j0 + 1]) + tail
+    out = np.maximum(out, 0.0)
+    if not shape:
+        return float(out[0])
+    return out.reshape(shape)
+
+
+def parameter_at_length(curve: BSplineCurve, s: ArrayLike) -> Any:
+    """The parameter at arc length ``s`` from the start of the domain (vectorized over ``s``).
+
+    Parameters
+    ----------
+    curve : BSplineCurve
+    s : float or array_like
+        Lengths in ``[0, curve.length()]``.
+
+    Returns
+    -------
+    float or ndarray
+        ``t`` with ``curve.length(a, t) == s`` (shape of ``s``).  Where the
+        curve stands still (a run of coincident control points), the first
+        such parameter.
+
+    Raises
+    ------
+    DomainError
+        For ``s`` outside ``[0, length]``.
+
+    Examples
+    --------
+    >>> from splinecad import BSplineCurve
+    >>> line = BSplineCurve([[0.0, 0.0], [3.0, 4.0]], [0, 0, 2, 2], 1)
+    >>> line.parameter_at_length([0.0, 2.5, 5.0])
+    array([0., 1., 2.])
+    """
+    los, his, vals, cum = _partition(curve)
+    total = float(cum[-1])
+    sv = as_float_array(s, "s")
+    shape = sv.shape
+    flat = sv.ravel()
+    slack = 8 * np.finfo(float).eps * max(total, np.finfo(float).tiny)
+    if flat.size and (flat.min() < -slack or flat.max() > total + slack):
+        bad = flat.min() if flat.min() < -slack else flat.max()
+        raise DomainError(
+            f"s = {fmt(bad)} lies outside [0, {fmt(total)}] (the curve's length)"
+        )
+    flat = np.clip(flat, 0.0, total)
+    a, b = curve.domain
+    # the interval holding s: the first whose running sum reaches s
+    i = np.clip(np.searchsorted(cum[1:], flat, side="left"), 0, los.size - 1)
+    r = np.clip(flat - cum[i], 0.0, vals[i])
+    lo_b = los[i].copy()
+    hi_b = his[i].copy()
+    with np.errstate(divide="ignore", invalid="ignore"):
+        frac = np.where(vals[i] > 0, r / vals[i], 0.0)
+    t = lo_b + (hi_b - lo_b) * frac
+    start = los[i]
+    goal = 4 * np.finfo(float).eps * np.maximum(total, np.finfo(float).tiny)
+    active = np.ones(flat.size, dtype=bool)
+    for _ in range(100):
+        if not active.any():
+            break
+        idx = np.flatnonzero(active)
+        ti = t[idx]
+        f = _gauss(curve, start[idx], ti) - r[idx]
+        v = _speed(curve, ti)
+        low = f < 0
+        lo_b[idx] = np.where(low, ti, lo_b[idx])
+        hi_b[idx] = np.where(low, hi_b[idx], ti)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = ti - f / v
+        bis = 0.5 * (lo_b[idx] + hi_b[idx])
+        bad = ~np.isfinite(step) | (step < lo_b[idx]) | (step > hi_b[idx])
+        new = np.where(bad, bis, step)
+        conv = (np.abs(f) <= goal) | ~((bis > lo_b[idx]) & (bis < hi_b[idx]))
+        t[idx] = np.where(conv, ti, new)
+        active[idx[conv]] = False
+    t = np.clip(t, a, b)
+    t[flat == 0.0] = a
+    t[(flat == total) & (total > 0)] = b
+    if not shape:
+        return float(t[0])
+    return t.reshape(shape)
+
+
+def equal_length_parameters(curve: BSplineCurve, n: int) -> FloatArray:
+    """``n`` parameters (both ends included) splitting the curve into equal lengths.
+
+    Parameters
+    ----------
+    curve : BSplineCurve
+    n : int
+        Number of parameters, ``n >= 2``.
+
+    Examples
+    --------
+    >>> from splinecad import BSplineCurve
+    >>> line = BSplineCurve([[0.0], [1.0], [4.0]], [0, 0, 1, 2, 2], 1)
+    >>> line.equal_length_parameters(5)
+    array([0.        , 1.        , 1.33333333, 1.66666667, 2.        ])
+    """
+    count = as_count(n, "n", minimum=2)
+    total = curve_length(curve)
+    s = total * (np.arange(count) / (count - 1))
+    t = np.asarray(parameter_at_length(curve, s), dtype=np.float64)
+    a, b = curve.domain
+    t[0], t[-1] = a, b
+    return np.maximum.accumulate(t)

@@ -1,0 +1,158 @@
+"""Arc length: exact cases, the cusp OCCT misses, scipy quad as referee, properties."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import quad
+from scipy.spatial.transform import Rotation
+
+from splinecad import BSplineCurve, knots
+from splinecad import strategies as sst
+from splinecad.conics import arc, circle
+from splinecad.errors import DomainError, InputTypeError, NonFiniteError, SplineError
+
+CUSP = BSplineCurve([[0, 0, 0], [1, 0, 0], [0, 0, 0], [0, 0, 0]], [0] * 4 + [1] * 4, 3)
+
+
+def quad_length(c: BSplineCurve, t0: float | None = None, t1: float | None = None) -> float:
+    """scipy's adaptive quadrature per knot span: the independent referee."""
+    a, b = c.domain
+    t0 = a if t0 is None else t0
+    t1 = b if t1 is None else t1
+    k = np.unique(np.concatenate([[t0, t1], c.knots[(c.knots > t0) & (c.knots < t1)]]))
+    total = 0.0
+    for x, y in zip(k[:-1], k[1:]):
+        total += quad(lambda u: float(np.linalg.norm(c.derivatives(u, 1)[1])), x, y,
+                      epsabs=0.0, epsrel=1e-13, limit=400)[0]
+    return total
+
+
+def test_cusp_bezier_is_eight_ninths():
+    # runs out to x = 4/9 and back: OCCT's default length is 0.884639 (issue 12)
+    assert abs(CUSP.length() - 8 / 9) <= 1e-13 * 8 / 9
+    assert abs(CUSP.length(0.0, 1 / 3) - 4 / 9) <= 1e-13
+    assert abs(CUSP.parameter_at_length(4 / 9) - 1 / 3) <= 1e-13
+
+
+def test_occt_misses_the_cusp_and_we_do_not():
+    pytest.importorskip("OCP")
+    from splinecad.occ_ops_geometry import occ_length
+
+    assert abs(occ_length(CUSP) - 0.884638720583927) < 1e-12  # OCCT's default call
+    assert abs(occ_length(CUSP, tolerance=1e-10) - 8 / 9) > 1e-11
+
+
+def test_straight_lines_and_circles_exactly():
+    line = BSplineCurve([[0.0, 0.0], [3.0, 4.0]], [0, 0, 1, 1], 1)
+    assert line.length() == 5.0
+    assert circle([1, 2, 3], 2.5, normal=[1, 1, 0]).length() == pytest.approx(5 * math.pi,
+                                                                              rel=1e-14)
+    a = arc([0, 0], 3.0, 0.2, 2.7)
+    assert a.length() == pytest.approx(3.0 * 2.5, rel=1e-14)
+    # a rational quadratic is not parametrized by angle, but at the knots it is exact
+    assert a.length(0.2, a.knots[3]) == pytest.approx(3.0 * (a.knots[3] - 0.2), rel=1e-14)
+
+
+@pytest.mark.parametrize("degree", [1, 2, 3, 5, 8])
+@pytest.mark.parametrize("rational", [False, True])
+def test_agrees_with_scipy_quad(degree: int, rational: bool):
+    rng = np.random.default_rng(degree)
+    n = degree + 6
+    w = rng.uniform(0.3, 3.0, n) if rational else None
+    c = BSplineCurve(rng.uniform(-1, 1, (n, 3)), knots.clamped_uniform(n, degree), degree,
+                     weights=w)
+    ref = quad_length(c)
+    assert abs(c.length() - ref) <= 1e-13 * ref
+    t0, t1 = 0.17, 0.71
+    assert abs(c.length(t0, t1) - quad_length(c, t0, t1)) <= 1e-13 * ref
+
+
+def test_vectorized_shapes_and_parameter_inverse():
+    rng = np.random.default_rng(3)
+    c = BSplineCurve(rng.uniform(-1, 1, (9, 2)), knots.clamped_uniform(9, 3), 3)
+    t = np.linspace(0, 1, 12).reshape(3, 4)
+    s = c.length(0.0, t)
+    assert s.shape == (3, 4)
+    back = c.parameter_at_length(s)
+    assert back.shape == (3, 4)
+    assert np.abs(back - t).max() <= 1e-12
+    p = c.equal_length_parameters(7)
+    d = np.diff(c.length(0.0, p))
+    assert np.abs(d - c.length() / 6).max() <= 1e-13 * c.length()
+    assert p[0] == 0.0 and p[-1] == 1.0
+
+
+def test_coincident_points_and_degenerate_curve():
+    # a run of coincident control points: the curve stands still on [0, 0.5]
+    c = BSplineCurve([[0, 0], [0, 0], [0, 0], [0, 0], [1, 0]], knots.clamped_uniform(5, 3), 3)
+    assert c.length() == pytest.approx(1.0, rel=1e-14)
+    point = BSplineCurve([[1.0, 1.0]] * 4, [0] * 4 + [1] * 4, 3)
+    assert point.length() == 0.0
+    assert point.parameter_at_length(0.0) == 0.0
+    assert point.equal_length_parameters(3).tolist() == [0.0, 0.0, 1.0]
+
+
+def test_bad_input():
+    with pytest.raises(DomainError, match="t1 = 2"):
+        CUSP.length(0.0, 2.0)
+    with pytest.raises(DomainError, match="t0 <= t1"):
+        CUSP.length(0.8, 0.2)
+    with pytest.raises(NonFiniteError, match="t0"):
+        CUSP.length(float("nan"))
+    with pytest.raises(DomainError, match="s = 2"):
+        CUSP.parameter_at_length(2.0)
+    with pytest.raises(SplineError, match="n must be >= 2"):
+        CUSP.equal_length_parameters(1)
+    with pytest.raises(InputTypeError, match="n must be an integer"):
+        CUSP.equal_length_parameters(2.5)  # type: ignore[arg-type]
+    with pytest.raises(InputTypeError, match="s"):
+        CUSP.parameter_at_length("a")  # type: ignore[arg-type]
+
+
+def test_inputs_not_modified():
+    s = np.array([0.1, 0.2])
+    s.flags.writeable = False
+    CUSP.parameter_at_length(s)
+    assert s.tolist() == [0.1, 0.2]
+
+
+@given(sst.curves(degree=st.integers(1, 5), dim=3, rational=st.booleans(),
+                  periodic=st.booleans()), st.floats(0.05, 0.95))
+@settings(deadline=None)
+def test_length_is_additive_over_a_split(c: BSplineCurve, frac: float):
+    a, b = c.domain
+    u = a + frac * (b - a)
+    total = c.length()
+    tol = 1e-12 * max(total, 1e-300) + 1e-14 * c.size
+    assert abs(c.length(a, u) + c.length(u, b) - total) <= tol
+    if a < u < b:
+        left, right = c.split(u)
+        assert abs(left.length() + right.length() - total) <= tol
+
+
+@given(sst.curves(degree=st.integers(1, 5), dim=3, rational=st.booleans(),
+                  periodic=st.booleans()), st.integers(0, 2**32 - 1))
+@settings(deadline=None)
+def test_length_is_invariant_under_reversal_and_rigid_motions(c: BSplineCurve, seed: int):
+    total = c.length()
+    tol = 1e-12 * max(total, 1e-300) + 1e-14 * c.size
+    assert abs(c.reversed().length() - total) <= tol
+    rot = Rotation.random(random_state=seed).as_matrix()
+    shift = np.random.default_rng(seed).uniform(-10, 10, 3)
+    moved = c.transformed(np.hstack([rot, shift[:, None]]))
+    assert abs(moved.length() - total) <= tol + 1e-14 * float(np.abs(shift).max())
+
+
+@given(sst.curves(degree=st.integers(1, 4), dim=2, rational=st.booleans()),
+       st.lists(st.floats(0, 1), min_size=1, max_size=5))
+@settings(deadline=None)
+def test_parameter_at_length_inverts_length(c: BSplineCurve, fractions: list[float]):
+    total = c.length()
+    s = np.array(fractions) * total
+    t = c.parameter_at_length(s)
+    assert np.abs(c.length(c.domain[0], t) - s).max() <= 1e-12 * max(total, 1e-300)
