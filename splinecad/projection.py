@@ -1,13 +1,20 @@
 """The closest point of a curve to given points: the global minimum of the distance.
 
-For every query point, the squared distance is sampled on every non-empty
-knot span (``max(8, 2 degree + 4)`` samples per span, the span ends included),
-and each local minimum of the samples, in every span, is refined by Newton's
-method on ``f(u) = C'(u) . (C(u) - P)`` safeguarded by bisection inside the
-bracket of its neighbouring samples.  The result is the best of all refined
-candidates and of all samples, so it is never farther than any sampled point
-nor than a span end; a minimum at the domain's ends (where ``f`` need not
-vanish) is found as such.  Queries are processed in chunks, vectorized.
+Two stages, vectorized over the query points (in chunks):
+
+1. Candidates: the squared distance is sampled on every non-empty knot span
+   (``max(8, 2 degree + 4)`` samples per span, the span ends included), and
+   the smallest local minima of the samples are refined by Newton's method on
+   ``f(u) = C'(u) . (C(u) - P)``, safeguarded by bisection inside the bracket
+   of the neighbouring samples (a minimum at an end or at a kink, where ``f``
+   need not vanish, is found as such).
+2. Proof of globality (branch and bound): every span's Bezier piece lies in
+   the bounding box of its control points (the convex hull property, which
+   holds for NURBS too, with positive weights).  A piece whose box is closer
+   to the point than the best distance found so far is split in two (de
+   Casteljau) and its halves refined again, until no piece can hold a closer
+   point (to ``1e-12`` of the coordinates' scale).  So the result is the global minimum,
+   never farther than any point of the curve.
 
 Examples
 --------
@@ -37,6 +44,9 @@ FloatArray = NDArray[np.float64]
 
 #: Query points per vectorized chunk (bounds the samples x points matrix).
 _CHUNK_CELLS = 2_000_000
+#: Pieces closer than the best distance by less than this (relative to the scale) are
+#: not split further: the result is the global minimum to this accuracy.
+_SLACK = 1e-12
 #: Refined local minima per query point (the smallest sampled ones).
 _CANDIDATES = 6
 
@@ -94,6 +104,7 @@ def closest_point(curve: BSplineCurve, points: ArrayLike,
     x = curve(u)
     chunk = max(1, _CHUNK_CELLS // max(u.size, 1))
     par = np.empty(q.shape[0])
+    chunk = max(1, min(chunk, _CHUNK_CELLS // max(10 * _pieces(curve)[0].shape[0], 1)))
     for start in range(0, q.shape[0], chunk):
         par[start:start + chunk] = _chunk(curve, u, x, q[start:start + chunk])
     near = curve(par)
@@ -122,14 +133,114 @@ def _chunk(curve: BSplineCurve, u: FloatArray, x: FloatArray, q: FloatArray) -> 
     dt = np.linalg.norm(curve(t) - q[rows], axis=-1)
     out = u[best_sample].copy()
     best = np.sqrt(d2[np.arange(q.shape[0]), best_sample])
-    order = np.lexsort((dt, rows))
-    rows_s, t_s, d_s = rows[order], t[order], dt[order]
+    _update(out, best, rows, t, dt)
+    _branch_and_bound(curve, q, out, best)
+    return out
+
+
+def _update(out: FloatArray, best: FloatArray, rows: NDArray[np.intp], t: FloatArray,
+            dist: FloatArray) -> None:
+    """Keep, per query row, the candidate parameter with the smallest distance."""
+    if rows.size == 0:
+        return
+    order = np.lexsort((dist, rows))
+    rows_s, t_s, d_s = rows[order], t[order], dist[order]
     first = np.ones(rows_s.size, dtype=bool)
     first[1:] = rows_s[1:] != rows_s[:-1]
     r1, t1, d1 = rows_s[first], t_s[first], d_s[first]
     better = d1 < best[r1]
     out[r1[better]] = t1[better]
+    best[r1[better]] = d1[better]
+
+
+def _pieces(curve: BSplineCurve) -> tuple[FloatArray, FloatArray]:
+    """Homogeneous Bezier control points of every span, (spans, p + 1, D), and breakpoints."""
+    cache = curve._cache
+    got = cache.get("closest_pieces")
+    if got is not None:
+        return got  # type: ignore[no-any-return]
+    from . import _ops
+
+    base = curve.clamped()
+    pieces, breaks = _ops.bezier_control_points(base._hom, base._knots, base.degree)
+    out = (np.ascontiguousarray(np.stack(pieces)), np.asarray(breaks, dtype=np.float64))
+    cache["closest_pieces"] = out
     return out
+
+
+def _split(ctrl: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """de Casteljau at the middle: the control points of both halves."""
+    p = ctrl.shape[1] - 1
+    left = np.empty_like(ctrl)
+    right = np.empty_like(ctrl)
+    work = ctrl.copy()
+    left[:, 0] = work[:, 0]
+    right[:, p] = work[:, p]
+    for r in range(1, p + 1):
+        work = 0.5 * (work[:, :-1] + work[:, 1:])
+        left[:, r] = work[:, 0]
+        right[:, p - r] = work[:, -1]
+    return left, right
+
+
+def _segment_distance(x: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
+    """Distances of points x (..., dim) from the segments [a, b] (broadcast)."""
+    ab = b - a
+    den = np.einsum("...i,...i->...", ab, ab)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(den > 0, np.einsum("...i,...i->...", x - a, ab) / den, 0.0)
+    s = np.clip(s, 0.0, 1.0)
+    return np.asarray(np.linalg.norm(x - a - s[..., None] * ab, axis=-1))
+
+
+def _capsule_bound(cart: FloatArray, q: FloatArray) -> FloatArray:
+    """A lower bound of the distance from q to each piece: the convex hull of its control
+    points lies within rho of its end chord, so it is at least dist(q, chord) - rho."""
+    a, b = cart[:, 0], cart[:, -1]
+    rho = _segment_distance(cart, a[:, None], b[:, None]).max(axis=1)
+    return np.asarray(_segment_distance(q, a, b) - rho)
+
+
+def _branch_and_bound(curve: BSplineCurve, q: FloatArray, out: FloatArray,
+                      best: FloatArray) -> None:
+    dim = curve.dim
+    rational = curve.weights is not None
+    pieces, breaks = _pieces(curve)
+    nq, ns = q.shape[0], pieces.shape[0]
+    scale = np.maximum(float(np.abs(curve.control_points).max()), np.abs(q).max(axis=1))
+    slack = _SLACK * scale
+    rows = np.repeat(np.arange(nq), ns)
+    which = np.tile(np.arange(ns), nq)
+    lo = breaks[:-1][which]
+    hi = breaks[1:][which]
+    ctrl = None  # gathered lazily after the first pruning
+    for _ in range(64):
+        src = pieces[which] if ctrl is None else ctrl
+        cart = src[..., :dim] / src[..., dim:] if rational else src
+        gap = np.maximum(np.maximum(cart.min(axis=1) - q[rows], q[rows] - cart.max(axis=1)),
+                         0.0)
+        bound = np.maximum(np.sqrt((gap * gap).sum(axis=1)), _capsule_bound(cart, q[rows]))
+        keep = bound < best[rows] - slack[rows]
+        if not keep.any():
+            return
+        rows, lo, hi, src = rows[keep], lo[keep], hi[keep], src[keep]
+        left, right = _split(src)
+        mid = 0.5 * (lo + hi)
+        ctrl = np.concatenate([left, right])
+        rows = np.concatenate([rows, rows])
+        lo, hi = np.concatenate([lo, mid]), np.concatenate([mid, hi])
+        if not ((mid > lo[: mid.size]) & (mid < hi[mid.size:])).any():
+            return
+        # the halves' middles; Newton only from those that beat the best so far
+        tm = 0.5 * (lo + hi)
+        dm = np.linalg.norm(curve(tm) - q[rows], axis=-1)
+        gain = dm < best[rows]
+        if gain.any():
+            g = np.flatnonzero(gain)
+            t = _refine(curve, q[rows[g]], tm[g], lo[g], hi[g])
+            dist = np.linalg.norm(curve(t) - q[rows[g]], axis=-1)
+            _update(out, best, rows[g], t, dist)
+        which = None  # type: ignore[assignment]
 
 
 def _refine(curve: BSplineCurve, q: FloatArray, t: FloatArray, lo: FloatArray,

@@ -183,3 +183,14 @@ def read_step_curves(path: str) -> list[BSplineCurve]:
     except TypeError:
         items = fns[1](path)
     return [curve_of(it) for it in items]
+
+
+# -- the curve toolkit's OCCT references ---------------------------------------------------
+def toolkit_ops() -> Any:
+    """:mod:`splinecad.occ_ops_geometry` (GCPnts, GeomLProp, projection, conics), or None."""
+    if not available():
+        return None
+    try:
+        return importlib.import_module("splinecad.occ_ops_geometry")
+    except ImportError:
+        return None

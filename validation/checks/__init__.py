@@ -11,7 +11,7 @@ import traceback
 from collections.abc import Callable
 
 from ..cases import Case
-from . import continuity, evaluation, families, operations, properties
+from . import continuity, evaluation, families, operations, properties, toolkit
 from .base import ERROR, TOL, CheckResult, Context
 
 Check = Callable[[Context], CheckResult]
@@ -33,6 +33,10 @@ CHECKS: dict[str, Check] = {
     "interpolation": families.interpolation,
     "family": families.family,
     "step-roundtrip": operations.step_roundtrip,
+    "length": toolkit.length,
+    "geometry": toolkit.geometry,
+    "closest-point": toolkit.closest_point,
+    "conics": toolkit.conics,
 }
 
 __all__ = ["CHECKS", "TOL", "CheckResult", "Context", "run_checks"]

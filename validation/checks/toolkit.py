@@ -1,0 +1,368 @@
+"""The curve toolkit vs OCCT: arc length, local properties, closest point, conics.
+
+Each check measures splinecad against an independent referee and compares
+OCCT's routine with the same referee; where OCCT misses, that is reported as
+an OCCT discrepancy (with its figure), never as a splinecad failure.
+
+* ``length``: :meth:`~splinecad.BSplineCurve.length` and
+  :meth:`~splinecad.BSplineCurve.parameter_at_length` against scipy's adaptive
+  ``quad`` of the speed (evaluated by scipy's ``BSpline``) per knot span;
+  OCCT's ``GCPnts_AbscissaPoint`` (asked for 1e-12) on the same.  Tolerance:
+  ``TOL`` times the conditioning of the length,
+  ``max(1, max|C'| (b - a) / L) * max(1, scale / L)`` (speed rounding grows
+  with the coordinates' magnitude against the length).
+* ``geometry``: tangent, curvature and torsion at random parameters against
+  the formulas on derivatives computed in exact rational arithmetic; OCCT's
+  ``GeomLProp_CLProps`` tangent and curvature on the same.  Tolerances from
+  first-order error propagation of derivative errors ``TOL * M_k`` (``M_k`` the
+  magnitude of the k-th derivative on the curve).
+* ``closest-point``: :meth:`~splinecad.BSplineCurve.closest_point` never
+  farther than a dense sampling of the curve nor than OCCT's
+  ``GeomAPI_ProjectPointOnCurve``; stationary where the minimum is inside.
+* ``conics``: a circle, arc or ellipse from the case's random generator
+  against OCCT's ``GC_Make*`` + ``GeomConvert::CurveToBSplineCurve``: the same
+  poles, weights and knots, and radius error at rounding level.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+
+from splinecad import BSplineCurve
+from splinecad.errors import SplineError
+
+from .. import occt
+from .base import TOL, CheckResult, Context, FloatArray, not_applicable, result
+from .exact import exact_derivatives
+
+EPS = float(np.finfo(float).eps)
+#: Above this degree OCCT's GCPnts_AbscissaPoint (parameter at length) takes seconds.
+_OCC_PARAMETER_MAX_DEGREE = 12
+
+
+def _speed_function(c: BSplineCurve) -> Any:
+    """|C'(u)| evaluated by scipy's BSpline (an evaluation independent of splinecad's)."""
+    from scipy.interpolate import BSpline
+
+    hom = np.asarray(c._hom)
+    spline = BSpline(np.asarray(c.knots), hom, c.degree, extrapolate=False)
+
+    def deriv(u: float) -> FloatArray:
+        return np.asarray(spline(u, 1))
+    if c.weights is None:
+        return lambda u: float(np.linalg.norm(deriv(u)))
+    d = c.dim
+
+    def speed(u: float) -> float:
+        a = spline(u)
+        da = deriv(u)
+        w = a[d]
+        return float(np.linalg.norm((da[:d] - da[d] * a[:d] / w) / w))
+    return speed
+
+
+def _quad_length(c: BSplineCurve, t0: float, t1: float) -> float:
+    """scipy's adaptive quad of scipy's |C'| per knot span (knots split it, where C' may jump)."""
+    import warnings
+
+    from scipy.integrate import IntegrationWarning, quad
+
+    speed = _speed_function(c)
+    k = c.knots
+    br = np.unique(np.concatenate([[t0, t1], k[(k > t0) & (k < t1)]]))
+    total = 0.0
+    with warnings.catch_warnings():  # quad's "roundoff error" note at the 1e-13 it is asked
+        warnings.simplefilter("ignore", IntegrationWarning)
+        for x, y in zip(br[:-1], br[1:]):
+            total += quad(speed, float(x), float(y), epsabs=0.0, epsrel=1e-13, limit=200)[0]
+    return total
+
+
+def length(ctx: Context) -> CheckResult:
+    """length and parameter_at_length vs scipy quad; OCCT's GCPnts_AbscissaPoint vs the same."""
+    name = "length"
+    c = ctx.curve
+    a, b = ctx.a, ctx.b
+    mine = float(c.length())
+    ref = _quad_length(c, a, b)
+    if not ref > 0:
+        return result(name, abs(mine), "length of a curve that stands still", tol=0.0)
+    cond = max(1.0, float(ctx.magnitudes(1)[1]) * ctx.length / ref) * max(1.0, ctx.scale / ref)
+    tol = TOL * cond
+    err_len = abs(mine - ref) / ref
+    frac = float(ctx.rng(name).uniform(0.2, 0.8))
+    s = frac * ref
+    t = float(c.parameter_at_length(s))
+    err_par = abs(_quad_length(c, a, t) - s) / ref
+    measured = max(err_len, err_par)
+    detail = (f"L = {ref:.6g}; length {err_len:.1e}, parameter_at_length({frac:.2f} L)"
+              f" {err_par:.1e}; conditioning {cond:.1e}")
+    ops = occt.toolkit_ops()
+    if ctx.occ is None or ops is None:
+        return result(name, measured, "max relative error of length and s(t(s)) vs scipy quad",
+                      tol=tol, count=2, detail=detail + f"; OCCT n/a ({ctx.occ_reason})")
+    res = result(name, measured, "max relative error of length and s(t(s)) vs scipy quad",
+                 tol=tol, count=2, detail=detail)
+    try:
+        occ_len = float(ops.occ_length(ctx.occ, a, b, tolerance=1e-12))
+        occ_default = float(ops.occ_length(ctx.occ, a, b))
+        if c.degree <= _OCC_PARAMETER_MAX_DEGREE:
+            t_occ = float(ops.occ_parameter_at_length(ctx.occ, [s], tolerance=1e-12)[0])
+            occ_par = abs(_quad_length(c, a, min(max(t_occ, a), b)) - s) / ref
+        else:
+            occ_par = 0.0
+            res.detail += (f"; OCCT's parameter at length not asked (degree {c.degree}:"
+                           " GCPnts_AbscissaPoint takes 8-13 s per call at degree 25)")
+    except SplineError as exc:
+        res.occt_discrepancy = f"OCCT's GCPnts_AbscissaPoint failed: {exc}"
+        return res
+    occ_err = abs(occ_len - ref) / ref
+    occ_def = abs(occ_default - ref) / ref
+    res.detail += (f"; OCCT (tol 1e-12): length {occ_err:.1e}, parameter {occ_par:.1e},"
+                   f" default Length {occ_def:.1e}")
+    worst = max(occ_err, occ_par)
+    if worst > max(100 * tol, 1e-10):
+        res.occt_discrepancy = (f"OCCT's GCPnts_AbscissaPoint asked for 1e-12 is off by"
+                                f" {worst:.2e} of the length (length {occ_err:.1e}, parameter"
+                                f" at length {occ_par:.1e}; default call {occ_def:.1e})")
+        res.occt_figure = worst
+    return res
+
+
+def _exact_props(c: BSplineCurve, u: float) -> tuple[FloatArray, FloatArray]:
+    """D1..D3 in exact arithmetic (3-vectors) and the exact curvature squared parts."""
+    d = exact_derivatives(c, u, 3)
+    full = np.zeros((4, 3))
+    full[:, : c.dim] = d
+    return full, d
+
+
+def geometry(ctx: Context) -> CheckResult:
+    """tangent, curvature, torsion vs exact derivatives; OCCT's GeomLProp_CLProps vs the same."""
+    name = "geometry"
+    c = ctx.curve
+    u = ctx.random_parameters(name, 5)
+    m = ctx.magnitudes(3)
+    m1, m2, m3 = float(m[1]), float(m[2]), float(m[3])
+    T = c.tangent(u)
+    k = c.curvature(u)
+    tau = c.torsion(u) if c.dim in (2, 3) else np.zeros(u.size)
+    worst = 0.0
+    used = 0
+    ref_t = np.zeros((u.size, 3))
+    ref_k = np.full(u.size, np.nan)
+    bounds_t = np.full(u.size, np.nan)
+    bounds_k = np.full(u.size, np.nan)
+    parts = {"tangent": 0.0, "curvature": 0.0, "torsion": 0.0}
+    for i, x in enumerate(u.tolist()):
+        d = exact_derivatives(c, x, 3)
+        d1, d2, d3 = d[1], d[2], d[3]
+        n1 = float(np.linalg.norm(d1))
+        if not n1 > 1e-6 * m1:  # (nearly) singular: the limits are tested elsewhere
+            continue
+        used += 1
+        te = d1 / n1
+        perp = d2 - (d2 @ te) * te
+        ke = float(np.linalg.norm(perp)) / n1 ** 2
+        bt = TOL * m1 / n1
+        bk = TOL * (m2 / n1 ** 2 + 3 * ke * m1 / n1)
+        et = float(np.linalg.norm(T[i] - te)) / bt
+        ek = abs(float(k[i]) - ke) / bk
+        parts["tangent"] = max(parts["tangent"], et * TOL)
+        parts["curvature"] = max(parts["curvature"], ek * TOL)
+        worst = max(worst, et, ek)
+        ref_t[i, : c.dim] = te
+        ref_k[i] = ke
+        bounds_t[i], bounds_k[i] = bt, bk
+        if c.dim == 3:
+            fr = [[Fraction(float(v)) for v in row] for row in (d1, d2, d3)]
+            x_ = _cross(fr[0], fr[1])
+            xx = sum(v * v for v in x_)
+            if xx == 0:
+                continue
+            taue = float(sum(p * q for p, q in zip(x_, fr[2])) / xx)
+            nx = math.sqrt(float(xx))
+            n2, n3 = float(np.linalg.norm(d2)), float(np.linalg.norm(d3))
+            btau = TOL * ((n1 * n2 * m3 + n1 * m2 * n3 + m1 * n2 * n3) / nx ** 2
+                          + 2 * abs(taue) * (m1 * n2 + n1 * m2) / nx)
+            if nx <= 1e-6 * m1 * m2:  # no osculating plane: torsion set to 0 by definition
+                continue
+            etau = abs(float(tau[i]) - taue) / btau
+            parts["torsion"] = max(parts["torsion"], etau * TOL)
+            worst = max(worst, etau)
+    detail = ", ".join(f"{key} {v:.1e}" for key, v in parts.items()) + " (scaled to TOL)"
+    if used == 0:
+        return not_applicable(name, "every sampled parameter is (nearly) singular")
+    res = result(name, worst * TOL, "max error of tangent/curvature/torsion vs exact, in units"
+                 " of its propagated derivative tolerance x TOL", count=used, detail=detail)
+    ops = occt.toolkit_ops()
+    if ctx.occ is None or ops is None:
+        res.detail += f"; OCCT n/a ({ctx.occ_reason})"
+        return res
+    ok = np.isfinite(ref_k)
+    try:
+        ot, okap, _ = ops.occ_local_properties(ctx.occ, u[ok])
+    except SplineError as exc:
+        res.occt_discrepancy = f"OCCT's GeomLProp_CLProps failed: {exc}"
+        return res
+    et = np.linalg.norm(ot - ref_t[ok], axis=1) / bounds_t[ok]
+    ek = np.abs(okap - ref_k[ok]) / bounds_k[ok]
+    occ_worst = float(np.nan_to_num(np.maximum(et, ek), nan=np.inf).max())
+    res.detail += f"; OCCT CLProps {occ_worst * TOL:.1e}"
+    if occ_worst > 100:
+        res.occt_discrepancy = (f"OCCT's GeomLProp_CLProps tangent/curvature off by"
+                                f" {occ_worst:.1f} x the propagated tolerance (curvature"
+                                f" {float(np.nanmax(ek)):.1e}, tangent"
+                                f" {float(np.nanmax(et)):.1e} units)")
+        res.occt_figure = occ_worst * TOL
+    return res
+
+
+def _cross(a: list[Fraction], b: list[Fraction]) -> list[Fraction]:
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def closest_point(ctx: Context) -> CheckResult:
+    """closest_point vs a dense sampling (never farther) and OCCT's ProjectPointOnCurve."""
+    name = "closest-point"
+    c = ctx.curve
+    rng = ctx.rng(name)
+    size = max(c.size, np.finfo(float).tiny)
+    on = c(rng.uniform(ctx.a, ctx.b, 6))
+    q = on + rng.normal(0.0, 0.3 * size, on.shape)
+    lo, hi = c.control_points.min(axis=0), c.control_points.max(axis=0)
+    q = np.vstack([q, rng.uniform(lo, hi, (2, c.dim))])
+    u, p, d = c.closest_point(q)
+    bp = c._eval_data()["bp"]
+    per = max(20, min(400, 20000 // max(bp.size - 1, 1)))
+    dense_u = np.unique(np.concatenate([np.linspace(x, y, per + 1) for x, y in
+                                        zip(bp[:-1], bp[1:])]))
+    dense = c(dense_u)
+    dd = np.sqrt(((q[:, None, :] - dense[None]) ** 2).sum(-1)).min(axis=1)
+    scale = max(ctx.scale, float(np.abs(q).max()))
+    over_dense = float(np.max(d - dd)) / scale
+    # first-order optimality: f = C'.(C - P) vanishes inside a span; at a knot (a kink
+    # when C' jumps) and at the ends, f(left) <= 0 <= f(right) as far as the domain goes
+    right = c.derivatives(u, 2)
+    left = c.derivatives(u, 2, side="left")
+    f_r = np.einsum("ij,ij->i", right[:, 1], right[:, 0] - q)
+    f_l = np.einsum("ij,ij->i", left[:, 1], left[:, 0] - q)
+    f_l[u <= ctx.a] = -np.inf
+    f_r[u >= ctx.b] = np.inf
+    # at a jump (a knot of multiplicity degree + 1) the left limit is another point
+    f_l[np.any(left[:, 0] != right[:, 0], axis=1)] = -np.inf
+    # f changes by f' per ulp of u: a float parameter cannot make it smaller than that
+    fp = max(float(np.abs(np.einsum("ij,ij->i", side[:, 2], side[:, 0] - q)
+                          + np.einsum("ij,ij->i", side[:, 1], side[:, 1])).max())
+             for side in (left, right))
+    resid = np.maximum(np.maximum(f_l, 0.0), np.maximum(-f_r, 0.0))
+    resid = np.maximum(resid - 4 * np.spacing(np.abs(u)) * fp, 0.0)
+    # next to a jump the infimum over the piece before it is not attained: the result
+    # approaches the jump from inside (its distance is then checked against the samples)
+    inner, mults = ctx.interior_knots()
+    jumps = inner[mults >= c.degree + 1]
+    if jumps.size:
+        near = np.abs(u[:, None] - jumps[None, :]).min(axis=1) <= 1e-9 * ctx.length
+        resid[near] = 0.0
+    stat = float((resid / (float(ctx.magnitudes(1)[1]) * scale)).max(initial=0.0))
+    measured = max(over_dense, stat, 0.0)
+    detail = (f"{q.shape[0]} points; excess over {dense_u.size} samples {over_dense:.1e},"
+              f" stationarity {stat:.1e}")
+    ops = occt.toolkit_ops()
+    quantity = "max relative excess over the sampled minimum / stationarity residual"
+    if ctx.occ is None or ops is None:
+        return result(name, measured, quantity, count=q.shape[0],
+                      detail=detail + f"; OCCT n/a ({ctx.occ_reason})")
+    try:
+        ou, _, od = ops.occ_closest_point(ctx.occ, np.hstack(
+            [q, np.zeros((q.shape[0], 3 - c.dim))]) if c.dim < 3 else q)
+    except SplineError as exc:
+        res = result(name, measured, quantity, count=q.shape[0], detail=detail)
+        res.occt_discrepancy = f"OCCT's GeomAPI_ProjectPointOnCurve failed: {exc}"
+        return res
+    found = np.isfinite(od)
+    # OCCT's parameter evaluated by splinecad (evaluation is cross-checked elsewhere): OCCT's
+    # own distance carries its evaluation error, which is large at high degrees
+    od_reported = od
+    od = np.where(found, np.linalg.norm(c(np.clip(np.nan_to_num(ou), ctx.a, ctx.b)) - q,
+                                        axis=-1), np.nan)
+    over_occt = float(np.max(d[found] - od[found], initial=-np.inf)) / scale
+    occ_eval = float(np.nanmax(np.abs(od_reported - od), initial=0.0)) / scale
+    detail += f"; OCCT's distances vs its own parameters {occ_eval:.1e}"
+    measured = max(measured, over_occt)
+    occ_excess = np.where(found, od - d, np.inf) / scale
+    res = result(name, measured, quantity + " / excess over OCCT's nearest point",
+                 count=q.shape[0], detail=detail + f"; vs OCCT {over_occt:.1e}")
+    bad = occ_excess > max(TOL, 1e-9)
+    if bad.any():
+        missing = int((~found).sum())
+        res.occt_discrepancy = (
+            f"OCCT's GeomAPI_ProjectPointOnCurve is farther than the nearest point by up to"
+            f" {float(np.max(occ_excess[found], initial=0.0)):.2e} of the size on"
+            f" {int(bad.sum())} of {q.shape[0]} points"
+            + (f" ({missing} with no projection at all)" if missing else ""))
+        res.occt_figure = float(np.max(occ_excess[found], initial=0.0))
+    return res
+
+
+def conics(ctx: Context) -> CheckResult:
+    """A random circle/arc/ellipse vs OCCT's GC_Make* + CurveToBSplineCurve."""
+    from splinecad import conics as cn
+
+    name = "conics"
+    rng = ctx.rng(name)
+    kind = ("circle", "arc", "ellipse")[ctx.case.index % 3]
+    mag = 10.0 ** rng.integers(-3, 4)
+    center = rng.uniform(-1, 1, 3) * mag
+    r = float(rng.uniform(0.1, 2.0) * mag)
+    normal = rng.normal(size=3)
+    x_axis = np.cross(normal, rng.normal(size=3))
+    kw: dict[str, Any] = {"normal": normal, "x_axis": x_axis}
+    if kind == "circle":
+        mine = cn.circle(center, r, **kw)
+        args: tuple[Any, ...] = (center, r)
+    elif kind == "arc":
+        a0 = float(rng.uniform(0, 2 * math.pi))
+        sweep = float(rng.uniform(0.05, 2 * math.pi))
+        mine = cn.arc(center, r, a0, a0 + sweep, **kw)
+        args = (center, r, a0, a0 + sweep)
+    else:
+        r2 = float(r * rng.uniform(0.1, 1.0))
+        mine = cn.ellipse(center, r, r2, **kw)
+        args = (center, r, r2)
+    scale = r + float(np.linalg.norm(center))
+    uu = np.linspace(*mine.domain, 501)
+    pts = mine(uu) - center
+    if kind == "ellipse":
+        xa = x_axis / np.linalg.norm(x_axis)
+        ya = np.cross(normal / np.linalg.norm(normal), xa)
+        rad = float(np.abs(np.hypot(pts @ xa / r, pts @ ya / args[2]) - 1).max()) * r / scale
+    else:
+        rad = float(np.abs(np.linalg.norm(pts, axis=1) - r).max()) / scale
+    tol = 64 * EPS
+    detail = f"{kind}, radius {r:.3g} at |center| {np.linalg.norm(center):.3g}; radius error" \
+             f" {rad:.1e}"
+    ops = occt.toolkit_ops()
+    if ops is None:
+        return result(name, rad, "max radius error relative to |center| + radius", tol=tol,
+                      count=uu.size, detail=detail + "; OCCT n/a")
+    ref = getattr(ops, f"occ_{kind}")(*args, **kw)
+    pm, pr = mine.periodic_control_points, ref.periodic_control_points
+    if pm.shape != pr.shape or mine.is_periodic != ref.is_periodic:
+        res = result(name, rad, "max radius error relative to |center| + radius", tol=tol,
+                     count=uu.size, detail=detail + f"; OCCT {ref!r}, splinecad {mine!r}")
+        res.occt_discrepancy = f"OCCT's conversion has another layout: {ref!r} vs {mine!r}"
+        return res
+    km = mine.periodic_knots if mine.is_periodic else mine.knots
+    kr = ref.periodic_knots if ref.is_periodic else ref.knots
+    assert km is not None and kr is not None
+    rep = max(float(np.abs(pm - pr).max()) / scale,
+              float(np.abs(mine.periodic_weights - ref.periodic_weights).max()),
+              float(np.abs(km - kr).max()) / (2 * math.pi))
+    return result(name, max(rad, rep), "max radius error / pole, weight, knot difference vs"
+                  " OCCT (relative)", tol=tol, count=uu.size,
+                  detail=detail + f"; poles/weights/knots vs OCCT {rep:.1e}")
