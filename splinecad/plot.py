@@ -37,7 +37,7 @@ from numpy.typing import ArrayLike
 
 from .bspline import BSplineCurve
 
-__all__ = ["render_curve", "plot_curve", "plot_basis", "plot_errors"]
+__all__ = ["render_curve", "plot_curve", "plot_basis", "plot_errors", "plot_curvature_comb"]
 
 
 def _hull_faces(points: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
@@ -311,6 +311,63 @@ def plot_errors(labels: Sequence[str], figures: Sequence[Sequence[float]], toler
     ax.set_ylabel("relative figure")
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=7, loc="upper left")
+    if own:
+        return _png(fig)
+    return ax
+
+
+def plot_curvature_comb(curve: BSplineCurve, *, ax: Any = None, teeth: int = 200,
+                        scale: float | None = None, title: str | None = None) -> Any:
+    """The curvature comb: at each tooth, the curve point moved by ``-scale * kappa * N``.
+
+    The teeth point away from the centre of curvature, with length proportional
+    to the curvature (:meth:`~splinecad.BSplineCurve.curvature`, principal
+    normal from :meth:`~splinecad.BSplineCurve.frame`); their tips are joined.
+    2-D curves are drawn in the plane, 3-D ones on 3-D axes.  ``scale``
+    defaults to 20% of the curve's size over the largest curvature.  Without
+    ``ax``, returns PNG bytes.
+
+    Examples
+    --------
+    >>> from splinecad import BSplineCurve, knots
+    >>> c = BSplineCurve([[0, 0], [1, 2], [3, -1], [4, 1]], knots.clamped_uniform(4, 3), 3)
+    >>> plot_curvature_comb(c)[:8] == b"\\x89PNG\\r\\n\\x1a\\n"
+    True
+    """
+    from .errors import DimensionError
+    from .errors import SplineError as _SplineError
+
+    if curve.dim not in (2, 3):
+        raise DimensionError(f"a curvature comb needs a 2-D or 3-D curve, got dim {curve.dim}")
+    if isinstance(teeth, bool) or not isinstance(teeth, int) or teeth < 2:
+        raise _SplineError(f"teeth must be an integer >= 2, got {teeth!r}")
+    plt = _pyplot()
+    own = ax is None
+    is3d = curve.dim == 3
+    if own:
+        fig = plt.figure(figsize=(5.0, 3.6))
+        ax = fig.add_subplot(111, projection="3d" if is3d else None)
+    a, b = curve.domain
+    u = np.linspace(a, b, teeth)
+    pts = curve(u)
+    kappa = curve.curvature(u)
+    kappa = np.where(np.isfinite(kappa), kappa, 0.0)
+    _, normal, _ = curve.frame(u)
+    normal = normal[:, : curve.dim]
+    if scale is None:
+        top = float(kappa.max())
+        scale = 0.2 * curve.size / top if top > 0 else 0.0
+    tips = pts - float(scale) * kappa[:, None] * normal
+    dense = curve(np.linspace(a, b, max(600, 3 * teeth)))
+    ax.plot(*dense.T, color="black", lw=1.5, label="curve")
+    for p, q in zip(pts, tips):
+        ax.plot(*np.stack([p, q]).T, color="tab:orange", lw=0.6)
+    ax.plot(*tips.T, color="tab:red", lw=0.9, label="curvature comb")
+    if not is3d:
+        ax.set_aspect("equal", adjustable="datalim")
+    if title:
+        ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7, loc="best")
     if own:
         return _png(fig)
     return ax

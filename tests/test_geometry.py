@@ -160,3 +160,15 @@ def test_properties_are_invariant_under_rigid_motions(cu):
     assert np.allclose(c.tangent(u) @ rot.T, moved.tangent(u), atol=1e-7)
     assert np.abs(np.linalg.norm(c.tangent(u), axis=-1)[np.linalg.norm(
         c.derivatives(u, 1)[:, 1], axis=-1) > 1e-9] - 1).max(initial=0.0) <= 1e-12
+
+
+def test_curvature_comb_pictures():
+    from splinecad.plot import plot_curvature_comb
+
+    c3 = BSplineCurve([[1, 0, 0], [1, 1, 0.3], [-1, 1, 0.6], [-1, 0, 1]], [0] * 4 + [1] * 4, 3)
+    assert plot_curvature_comb(c3, teeth=30)[:4] == b"\x89PNG"
+    assert plot_curvature_comb(circle([0, 0], 1.0), scale=0.5)[:4] == b"\x89PNG"
+    with pytest.raises(DimensionError, match="dim 4"):
+        plot_curvature_comb(BSplineCurve(np.eye(4), [0] * 4 + [1] * 4, 3))
+    with pytest.raises(SplineError, match="teeth"):
+        plot_curvature_comb(c3, teeth=1)
