@@ -32,10 +32,11 @@ _LAZY = {
     "interpolate_cubic": "interpolate",
     "continuity_at": "continuity",
     "join_continuity": "continuity",
+    "interpolate_curve": "fitting",
 }
 _LAZY_MODULES = {"occ", "step", "strategies", "plot", "continuity", "interpolate",
                  "bezier", "hermite", "cardinal", "cli", "conics", "length", "geometry",
-                 "projection"}
+                 "projection", "fitting"}
 
 __all__ = ["BSplineCurve", "SplineError", "basis", "errors", "hermite", "knots", *sorted(_LAZY)]
 

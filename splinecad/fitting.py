@@ -1,0 +1,201 @@
+"""Global interpolation of any degree: ``interpolate_curve`` (The NURBS Book, 9.2).
+
+Open curves: with parameters ``u_0 < ... < u_n`` (chord length by default) and
+``m`` tangent constraints at any subset of the points, the clamped curve of
+degree p has ``n + 1 + m`` control points; its knots average the parameter
+sequence in which each constrained parameter appears twice (the averaging
+technique of The NURBS Book, eq. 9.8, extended as in 9.2.2), which keeps the
+collocation matrix totally positive and banded.  Rows are ``N_i(u_k)`` for the
+points and ``N_i'(u_k)`` for the tangents; the sparse system is solved by LU.
+
+Closed curves: ``closed=True`` builds the periodic curve of degree p through
+the n points (the last parameter closes the loop at ``points[0]``), C^(p-1)
+everywhere, seam included: knots at the parameters for odd degrees and at the
+midpoints for even ones (Schoenberg-Whitney), and the cyclic collocation
+system.
+
+Tangents are derivatives with respect to the curve's parameter (as scipy's
+``make_interp_spline`` boundary derivatives and OCCT's ``Load(..., False)``):
+with chord-length parameters a unit tangent is a unit-speed derivative.
+
+Examples
+--------
+>>> import numpy as np
+>>> from splinecad import interpolate_curve
+>>> pts = np.array([[0, 0], [1, 2], [3, 2], [4, 0], [5, 1]], dtype=float)
+>>> c = interpolate_curve(pts, degree=4, parameters="uniform")
+>>> c.degree, c.n_control, bool(np.allclose(c([0, 1, 2, 3, 4]), pts))
+(4, 5, True)
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._inputs import as_degree, as_float_array
+from .bspline import BSplineCurve
+from .errors import DimensionError, InterpolationError, ParameterError, TangentError
+
+__all__ = ["interpolate_curve"]
+
+FloatArray = NDArray[np.float64]
+
+
+def _tangent_rows(tangents: Any, n_points: int, dim: int) -> tuple[NDArray[np.intp], FloatArray]:
+    """Indices and vectors of the tangent constraints."""
+    if tangents is None:
+        return np.zeros(0, dtype=np.intp), np.zeros((0, dim))
+    if isinstance(tangents, dict):
+        idx = []
+        vec = []
+        for k, v in sorted(tangents.items()):
+            if isinstance(k, bool) or not isinstance(k, (int, np.integer)):
+                raise TangentError(f"tangents keys must be point indices, got {k!r}")
+            i = int(k) + (n_points if int(k) < 0 else 0)
+            if not 0 <= i < n_points:
+                raise TangentError(f"tangents index {k} is outside 0..{n_points - 1}")
+            row = as_float_array(v, f"tangents[{k}]", ndim=1)
+            if row.size != dim:
+                raise TangentError(f"tangents[{k}] must have {dim} components, got {row.size}")
+            idx.append(i)
+            vec.append(row)
+        if len(set(idx)) != len(idx):
+            raise TangentError("tangents names the same point twice")
+        return np.array(idx, dtype=np.intp), np.array(vec, dtype=np.float64).reshape(-1, dim)
+    tan = as_float_array(tangents, "tangents", finite=False)
+    if tan.ndim != 2 or tan.shape[1] != dim or tan.shape[0] not in (2, n_points):
+        raise TangentError(
+            f"tangents must have shape (2, {dim}) (the ends) or ({n_points}, {dim}) (rows of"
+            f" NaN for points without one), or be a dict {{index: vector}}; got {tan.shape}"
+        )
+    if tan.shape[0] == 2 and n_points != 2:
+        return np.array([0, n_points - 1], dtype=np.intp), tan.copy()
+    given = ~np.isnan(tan).all(axis=1)
+    if not np.isfinite(tan[given]).all():
+        raise TangentError("tangents rows must be all finite or all NaN (no tangent there)")
+    return np.flatnonzero(given).astype(np.intp), tan[given]
+
+
+def interpolate_curve(points: ArrayLike, *, degree: int = 3,
+                      parameters: str | ArrayLike = "chord", tangents: Any = None,
+                      closed: bool = False) -> BSplineCurve:
+    """The B-spline of ``degree`` through ``points`` (global interpolation).
+
+    Parameters
+    ----------
+    points : (n, dim) array_like
+        At least ``degree + 1`` points (open), or ``degree + 1`` distinct ones
+        (closed; do not repeat the first point at the end).
+    degree : int
+        Any degree >= 1 (cubic by default).
+    parameters : {"chord", "centripetal", "uniform"} or array_like
+        The parameter of each point (``n + 1`` values when ``closed``: the last
+        one is where the loop closes), strictly increasing.
+    tangents : dict {index: (dim,)}, (2, dim) or (n, dim) array_like, optional
+        Derivatives ``C'(u_k)`` at any subset of the points (open curves): a
+        dict by point index, the two end tangents, or one row per point with
+        NaN rows where there is none.
+    closed : bool
+        A periodic curve, C^(degree - 1) at the seam too.
+
+    Raises
+    ------
+    InterpolationError, ParameterError, TangentError, DimensionError, DegreeError
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from splinecad import interpolate_curve
+    >>> sq = interpolate_curve([[1, 0], [0, 1], [-1, 0], [0, -1]], closed=True)
+    >>> sq.is_periodic, bool(np.allclose(sq(sq.domain[0]), [1, 0]))
+    (True, True)
+    >>> c = interpolate_curve([[0, 0], [1, 1], [2, 0]], degree=2, tangents={1: [1.0, 0.0]})
+    >>> c.n_control, bool(np.allclose(c.derivatives(c.domain[1] / 2, 1)[1], [1, 0]))
+    (4, True)
+    """
+    from .interpolate import point_parameters
+
+    p = as_degree(degree)
+    pts = as_float_array(points, "points")
+    if pts.ndim != 2 or pts.shape[1] < 1:
+        raise DimensionError(f"points must have shape (n, dim), got {pts.shape}")
+    n, dim = pts.shape
+    if n < p + 1:
+        raise InterpolationError(f"degree {p} needs at least degree + 1 = {p + 1} points,"
+                                 f" got {n}")
+    if isinstance(parameters, str):
+        if parameters not in ("chord", "centripetal", "uniform"):
+            raise ParameterError(f"parameters must be 'chord', 'centripetal', 'uniform' or an"
+                                 f" array, got {parameters!r}")
+    u = point_parameters(pts, parameters, closed=bool(closed))  # type: ignore[arg-type]
+    want = n + 1 if closed else n
+    if u.shape != (want,):
+        raise ParameterError(f"parameters must have {want} values for {n} points"
+                             f"{' (closed: one more, where the loop closes)' if closed else ''},"
+                             f" got shape {u.shape}")
+    d = np.diff(u)
+    if (d <= 0).any():
+        i = int(np.argmax(d <= 0))
+        raise ParameterError(f"parameters must be strictly increasing: parameters[{i + 1}] ="
+                             f" {u[i + 1]!r} <= parameters[{i}] = {u[i]!r}"
+                             " (coincident consecutive points?)")
+    if closed:
+        if tangents is not None:
+            raise TangentError("tangents are supported for open curves only (closed=False)")
+        return _closed(pts, u, p)
+    idx, tan = _tangent_rows(tangents, n, dim)
+    return _open(pts, u, p, idx, tan)
+
+
+def _open(pts: FloatArray, u: FloatArray, p: int, idx: NDArray[np.intp],
+          tan: FloatArray) -> BSplineCurve:
+    from scipy.sparse import vstack
+    from scipy.sparse.linalg import splu
+
+    from .basis import design_matrix
+
+    n = pts.shape[0]
+    seq = np.sort(np.concatenate([u, u[idx]]))
+    big_n = seq.size  # control points
+    inner = np.array([seq[j: j + p].mean() for j in range(1, big_n - p)])
+    knots = np.concatenate([np.full(p + 1, u[0]), inner, np.full(p + 1, u[-1])])
+    rows = design_matrix(knots, p, u)
+    if idx.size:
+        rows = vstack([rows, design_matrix(knots, p, u[idx], nu=1)])
+    rhs = np.vstack([pts, tan]) if idx.size else pts
+    try:
+        lu = splu(rows.tocsc())
+        ctrl = lu.solve(rhs)
+    except RuntimeError as exc:  # singular: Schoenberg-Whitney fails for these constraints
+        raise InterpolationError(f"the interpolation system is singular ({exc}); tangents at"
+                                 " neighbouring points may conflict") from None
+    if not np.isfinite(ctrl).all():
+        raise InterpolationError("the interpolation system is singular for these data")
+    del n
+    return BSplineCurve(ctrl, knots, p)
+
+
+def _closed(pts: FloatArray, u: FloatArray, p: int) -> BSplineCurve:
+    from scipy.linalg import solve
+
+    n = pts.shape[0]
+    period = u[-1] - u[0]
+    if p % 2 == 1:
+        tau = u.copy()
+    else:
+        mid = 0.5 * (u[:-1] + u[1:])
+        tau = np.append(mid, mid[0] + period)
+    # the cyclic collocation matrix: the closed curve with the identity as control points
+    unit = BSplineCurve.closed(np.eye(n), p, knots=tau)
+    a, b = unit.domain
+    x = a + np.mod(u[:-1] - a, period)
+    x[x >= b] = a
+    mat = unit(x)
+    try:
+        ctrl = solve(mat, pts)
+    except np.linalg.LinAlgError as exc:
+        raise InterpolationError(f"the closed interpolation system is singular ({exc})") from None
+    return BSplineCurve.closed(ctrl, p, knots=tau)
