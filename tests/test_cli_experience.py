@@ -55,7 +55,12 @@ def test_verdict_fits_100_columns_with_a_legend(tmp_path: Path, monkeypatch: pyt
     assert max(len(line) for line in fixed) <= 100, max(fixed, key=len)
     assert any(line.startswith("Legend: a cell is the worst relative figure") for line in lines)
     assert any(line.startswith("Columns: ") and "rand eval-random" in line for line in lines)
-    assert lines[0].split()[0] == "category" and len(lines[0].split()) == 16  # every check
+    from validation.checks import CHECKS
+
+    # every check has a column (in blocks of columns when they do not fit in one table)
+    headers = [line.split() for line in lines if line.startswith("category ")]
+    assert lines[0].split()[0] == "category"
+    assert sum(len(h) - 1 for h in headers) == len(CHECKS)
     assert any(line.startswith("PASS: every check result is within tolerance") for line in lines)
     assert lines[-1] == f"report: {tmp_path / 'r'}/report.html"
 

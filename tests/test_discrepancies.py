@@ -68,11 +68,13 @@ def test_console_and_report_group_discrepancies_by_kind(
         assert (out / f"occt-{kind}.py").is_file()
     data = json.loads((out / "results.json").read_text())
     kinds = {k["kind"]: k for k in data["discrepancy_kinds"]}
-    assert set(kinds) == {"evaluation", "periodic-interpolation"}
+    # the toolkit's checks (length, local properties, projection) add their own kinds
+    assert {"evaluation", "periodic-interpolation"} <= set(kinds)
+    assert set(kinds) <= set(discrepancies.KINDS)
     assert kinds["evaluation"]["worst"]["case"] == "degree/0"
     html = (out / "report.html").read_text()
     for k in kinds.values():
         assert escape(k["title"]) in html and escape(k["explanation"]) in html
     # one picture per discrepancy kind, one per category, the strip plot
-    assert html.count("data:image/png;base64,") == 2 + 3 + 1
+    assert html.count("data:image/png;base64,") == len(kinds) + 3 + 1
     assert data["picture_problems"] == []

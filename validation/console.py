@@ -31,7 +31,8 @@ SHORT = {
     "continuity-api": "capi", "clamped-ends": "ends", "convex-hull": "hull",
     "local-control": "locl", "collinear": "coll", "coincident": "coin",
     "insert-knot": "insk", "elevate-degree": "elev", "interpolation": "intp",
-    "family": "fam", "step-roundtrip": "step",
+    "family": "fam", "step-roundtrip": "step", "length": "len", "geometry": "geom",
+    "closest-point": "near", "conics": "coni",
 }
 
 

@@ -54,11 +54,25 @@ KINDS: dict[str, Kind] = {k.name: k for k in (
          "GeomAPI_Interpolate(periodic=True) builds a cubic with seam multiplicity 2, so"
          " D2 jumps at the seam (cadquery issue #1818); the C2 periodic interpolant is the"
          " reference."),
+    Kind("length", "OCCT's arc length misses the accuracy it was asked for",
+         "GCPnts_AbscissaPoint::Length (and the parameter at a length) asked for 1e-12 is"
+         " farther from scipy's adaptive quadrature than that, while splinecad's length"
+         " agrees (seen at high degree; the default call is far coarser)."),
+    Kind("local-properties", "OCCT's tangent/curvature lose accuracy",
+         "GeomLProp_CLProps' tangent or curvature differ from the formulas on exact"
+         " derivatives (rational arithmetic) by more than the propagated tolerance, while"
+         " splinecad's agree (they inherit OCCT's D1/D2 accuracy at high degree)."),
+    Kind("projection", "OCCT's projection returns a local minimum",
+         "GeomAPI_ProjectPointOnCurve's nearest point is farther than the global minimum"
+         " splinecad finds (checked against dense sampling): OCCT's search misses the"
+         " nearest orthogonal projection, or only orthogonal ones are considered."),
 )}
 
 _BY_CHECK = {"eval-random": "evaluation", "eval-knots": "evaluation",
              "continuity": "continuity-claim", "insert-knot": "operation",
-             "elevate-degree": "operation", "interpolation": "periodic-interpolation"}
+             "elevate-degree": "operation", "interpolation": "periodic-interpolation",
+             "length": "length", "geometry": "local-properties",
+             "closest-point": "projection"}
 
 
 def kind_of(result: dict[str, Any]) -> str:

@@ -297,15 +297,16 @@ def closest_point(ctx: Context) -> CheckResult:
     occ_excess = np.where(found, od - d, np.inf) / scale
     res = result(name, measured, quantity + " / excess over OCCT's nearest point",
                  count=q.shape[0], detail=detail + f"; vs OCCT {over_occt:.1e}")
-    bad = occ_excess > max(TOL, 1e-9)
+    missing = int((~found).sum())
+    if missing:
+        res.detail += f"; OCCT found no projection for {missing} point(s)"
+    bad = found & (occ_excess > max(TOL, 1e-9))
     if bad.any():
-        missing = int((~found).sum())
+        worst = float(np.max(occ_excess[bad]))
         res.occt_discrepancy = (
             f"OCCT's GeomAPI_ProjectPointOnCurve is farther than the nearest point by up to"
-            f" {float(np.max(occ_excess[found], initial=0.0)):.2e} of the size on"
-            f" {int(bad.sum())} of {q.shape[0]} points"
-            + (f" ({missing} with no projection at all)" if missing else ""))
-        res.occt_figure = float(np.max(occ_excess[found], initial=0.0))
+            f" {worst:.2e} of the size on {int(bad.sum())} of {q.shape[0]} points")
+        res.occt_figure = worst
     return res
 
 
