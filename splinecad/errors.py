@@ -110,7 +110,25 @@ class StepError(SplineError):
 
 
 class StepFileError(StepError):
-    """A STEP file is missing, empty, truncated or malformed."""
+    """A STEP file is missing, empty, truncated or malformed.
+
+    ``path`` is the file and ``problems`` what was found, each naming its STEP
+    entity (``#id``) where there is one (see :func:`splinecad.step.read_step`).
+    """
+
+    def __init__(self, message: str, *, path: str | None = None,
+                 problems: tuple[object, ...] = ()) -> None:
+        super().__init__(message)
+        self.path = path
+        self.problems = tuple(problems)
+
+    def __reduce__(self) -> tuple[object, ...]:  # keep path and problems through pickle
+        return (_rebuild_step_file_error, (str(self), self.path, self.problems))
+
+
+def _rebuild_step_file_error(message: str, path: str | None,
+                             problems: tuple[object, ...]) -> StepFileError:
+    return StepFileError(message, path=path, problems=problems)
 
 
 class ReportError(SplineError):

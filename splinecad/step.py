@@ -73,10 +73,11 @@ from typing import Any, Literal
 import numpy as np
 
 from .bspline import BSplineCurve, FloatArray
-from .errors import InputTypeError, NonFiniteError, SplineError, StepError, StepFileError
+from .errors import InputTypeError, SplineError, StepError
 from .occ import EdgeCurve, _edge_curve, bspline_edges
+from .step_read import StepCurve, StepProblem, StepReadResult, read_step
 
-__all__ = ["write_step", "read_step", "EdgeCurve"]
+__all__ = ["write_step", "read_step", "EdgeCurve", "StepCurve", "StepProblem", "StepReadResult"]
 
 Precision = Literal["exact", "occt"]
 
@@ -412,80 +413,6 @@ class _QuietMessages:
 
 def _quiet_messages() -> _QuietMessages:
     return _QuietMessages()
-
-
-def read_step(path: str | os.PathLike[str], *, periodic: bool = True,
-              convert: bool = False) -> list[EdgeCurve]:
-    """The B-spline curves of a STEP file, each with the edge it came from.
-
-    Parameters
-    ----------
-    path : str or PathLike
-    periodic : bool
-        Turn open curves that are exactly un-periodized closed ones (see the
-        module notes) into closed splinecad curves.  ``False`` returns the
-        curves as OCCT's reader gives them.
-    convert : bool
-        Also return edges on other curve types, converted to B-splines
-        (see :func:`splinecad.occ.bspline_edges`).
-
-    Returns
-    -------
-    list of EdgeCurve
-        Empty when the file holds no B-spline edges.
-
-    Raises
-    ------
-    StepFileError
-        A missing, empty, truncated or malformed file, or one with NaN or
-        infinite values in a B-spline curve.
-    """
-    from OCP.IFSelect import IFSelect_ReturnStatus
-    from OCP.STEPControl import STEPControl_Reader
-
-    src = Path(path)
-    if not src.is_file():
-        raise StepFileError(f"STEP file {str(src)!r} does not exist or is not a file")
-    try:
-        size = src.stat().st_size
-        with open(src, "rb") as fh:
-            head = fh.read(64)
-    except OSError as exc:
-        raise StepFileError(f"cannot read STEP file {str(src)!r}: {exc}") from None
-    if size == 0:
-        raise StepFileError(f"STEP file {str(src)!r} is empty")
-    if not head.lstrip().upper().startswith(b"ISO-10303-21"):
-        raise StepFileError(
-            f"{str(src)!r} is not a STEP file: it does not start with ISO-10303-21"
-        )
-    reader = STEPControl_Reader()
-    status = reader.ReadFile(str(src))
-    if status != IFSelect_ReturnStatus.IFSelect_RetDone:
-        raise StepFileError(
-            f"OpenCASCADE could not parse STEP file {str(src)!r} ({status.name}): truncated"
-            " or malformed"
-        )
-    if reader.TransferRoots() == 0:
-        return []
-    shape = reader.OneShape()
-    if shape.IsNull():
-        return []
-    try:
-        recs = bspline_edges(shape, convert=convert)
-    except NonFiniteError as exc:
-        raise StepFileError(f"STEP file {str(src)!r} holds a non-finite curve: {exc}") from None
-    if periodic:
-        recs = [_reperiodized(r) for r in recs]
-    return recs
-
-
-def _reperiodized(rec: EdgeCurve) -> EdgeCurve:
-    """The closed curve an un-periodized STEP curve came from, when it is exactly one."""
-    c = rec.curve
-    closed = _as_closed(c)
-    if closed is None:
-        return rec
-    return EdgeCurve(closed, rec.edge, rec.first, rec.last, rec.reversed, rec.converted)
 
 
 def _as_closed(c: BSplineCurve) -> BSplineCurve | None:

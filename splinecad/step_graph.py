@@ -1,0 +1,193 @@
+"""What a STEP file says about its curves: the edges on them, and the solid and product.
+
+Pure Python over a :class:`splinecad.step_syntax.StepModel` (no CAD kernel):
+
+- :func:`edge_curves`: every ``EDGE_CURVE`` with the curve entity it lies on
+  (through ``SURFACE_CURVE`` / ``SEAM_CURVE`` / ``INTERSECTION_CURVE`` and
+  ``TRIMMED_CURVE``) and its ``same_sense`` flag;
+- :func:`owners`: for each edge, the solid (or shell, surface model, curve set)
+  it belongs to and the product whose shape representation holds that solid.
+
+Examples
+--------
+>>> from splinecad.step_syntax import scan
+>>> m = scan("ISO-10303-21;HEADER;ENDSEC;DATA;#1=CARTESIAN_POINT('',(0.,0.,0.));"
+...          "#2=VERTEX_POINT('',#1);#3=LINE('',#1,#1);#4=EDGE_CURVE('',#2,#2,#3,.T.);"
+...          "ENDSEC;END-ISO-10303-21;")
+>>> edge_curves(m)
+{4: EdgeRef(edge=4, curve=3, same_sense=True)}
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from .step_syntax import Entity, Ref, StepModel, Str
+
+__all__ = ["EdgeRef", "Owner", "edge_curves", "curve_users", "owners"]
+
+#: Curve entities whose first curve parameter is the 3-D curve they stand for.
+_CURVE_WRAPPERS = {"SURFACE_CURVE": 1, "SEAM_CURVE": 1, "INTERSECTION_CURVE": 1,
+                   "BOUNDED_SURFACE_CURVE": 1, "TRIMMED_CURVE": 1}
+
+#: Topological / shape-model entities that own edges, in order of preference.
+_SOLIDS = ("MANIFOLD_SOLID_BREP", "BREP_WITH_VOIDS", "FACETED_BREP", "SHELL_BASED_SURFACE_MODEL",
+           "FACE_BASED_SURFACE_MODEL", "EDGE_BASED_WIREFRAME_MODEL",
+           "SHELL_BASED_WIREFRAME_MODEL", "GEOMETRIC_CURVE_SET", "GEOMETRIC_SET")
+
+#: Entity types never walked through when looking for a solid's edges.
+_STOP = frozenset({"EDGE_CURVE", "CARTESIAN_POINT", "DIRECTION", "VERTEX_POINT",
+                   "AXIS2_PLACEMENT_3D", "PLANE", "CYLINDRICAL_SURFACE", "CONICAL_SURFACE",
+                   "SPHERICAL_SURFACE", "TOROIDAL_SURFACE", "B_SPLINE_SURFACE_WITH_KNOTS",
+                   "LINE", "CIRCLE", "ELLIPSE", "VECTOR"})
+
+
+@dataclass(frozen=True)
+class EdgeRef:
+    """An ``EDGE_CURVE``: its id, the id of its (3-D) curve entity, its ``same_sense``."""
+
+    edge: int
+    curve: int | None
+    same_sense: bool | None
+
+
+@dataclass(frozen=True)
+class Owner:
+    """The solid an edge belongs to and the product that holds the solid (where the file
+    says), as ``"#id TYPE 'name'"`` labels."""
+
+    solid: str | None
+    product: str | None
+
+
+def _resolve_curve(model: StepModel, ref: Any, depth: int = 0) -> int | None:
+    if not isinstance(ref, Ref) or depth > 8:
+        return None
+    e = model.entities.get(int(ref))
+    if e is None:
+        return int(ref)
+    for name, idx in _CURVE_WRAPPERS.items():
+        if name in e.parts and not e.complex:
+            vals = e.parts[name]
+            if len(vals) > idx:
+                return _resolve_curve(model, vals[idx], depth + 1)
+    return e.id
+
+
+def edge_curves(model: StepModel) -> dict[int, EdgeRef]:
+    """Every ``EDGE_CURVE`` (by id) with its curve entity and orientation."""
+    out = {}
+    for e in model.entities.values():
+        vals = e.parts.get("EDGE_CURVE")
+        if vals is None or len(vals) < 5:
+            continue
+        sense = vals[4]
+        same = None if not isinstance(sense, str) else {"T": True, "F": False}.get(str(sense))
+        out[e.id] = EdgeRef(e.id, _resolve_curve(model, vals[3]), same)
+    return out
+
+
+def curve_users(edges: dict[int, EdgeRef]) -> dict[int, list[int]]:
+    """For each curve entity, the ``EDGE_CURVE`` ids on it."""
+    out: dict[int, list[int]] = {}
+    for ref in edges.values():
+        if ref.curve is not None:
+            out.setdefault(ref.curve, []).append(ref.edge)
+    return out
+
+
+def label(e: Entity | None) -> str | None:
+    """``"#id TYPE 'name'"`` for an entity (the name when its first parameter is a string)."""
+    if e is None:
+        return None
+    name = e.types[0]
+    vals = e.parts[name]
+    text = f"#{e.id} {name}"
+    if vals and isinstance(vals[0], Str) and vals[0]:
+        text += f" {str(vals[0])!r}"
+    return text
+
+
+def owners(model: StepModel) -> dict[int, Owner]:
+    """For each ``EDGE_CURVE`` id, the solid holding it and that solid's product."""
+    out: dict[int, Owner] = {}
+    refs: dict[int, list[int]] | None = None
+    for kind in _SOLIDS:
+        for solid in model.of_type(kind):
+            edges = _edges_below(model, solid)
+            if not edges:
+                continue
+            if refs is None:
+                refs = model.referrers()
+            owner = Owner(label(solid), _product_of(model, solid.id, refs))
+            for eid in edges:
+                out.setdefault(eid, owner)
+    return out
+
+
+def _edges_below(model: StepModel, top: Entity) -> list[int]:
+    seen = {top.id}
+    stack = list(top.refs)
+    edges = []
+    while stack:
+        r = stack.pop()
+        if r in seen:
+            continue
+        seen.add(r)
+        e = model.entities.get(r)
+        if e is None:
+            continue
+        if "EDGE_CURVE" in e.parts:
+            edges.append(r)
+            continue
+        if _STOP.intersection(e.parts):
+            continue
+        stack.extend(e.refs)
+    return edges
+
+
+def _product_of(model: StepModel, solid: int, refs: dict[int, list[int]]) -> str | None:
+    """The product whose shape representation (directly or through representation
+    relationships) holds ``solid``."""
+    reps = [r for r in refs.get(solid, []) if any(t.endswith("REPRESENTATION")
+                                                  for t in model.entities[r].parts)]
+    seen: set[int] = set()
+    while reps:
+        rep = reps.pop()
+        if rep in seen:
+            continue
+        seen.add(rep)
+        for user in refs.get(rep, []):
+            u = model.entities[user]
+            if "SHAPE_DEFINITION_REPRESENTATION" in u.parts:
+                found = _product_of_definition(model, u.parts["SHAPE_DEFINITION_REPRESENTATION"])
+                if found:
+                    return found
+            if any("REPRESENTATION_RELATIONSHIP" in t for t in u.parts):
+                reps.extend(r for r in u.refs if r != rep and r in model.entities
+                            and any(t.endswith("REPRESENTATION")
+                                    for t in model.entities[r].parts))
+    return None
+
+
+def _product_of_definition(model: StepModel, sdr: list[Any]) -> str | None:
+    ent = model.entities
+    chain = [("PRODUCT_DEFINITION_SHAPE", 2), ("PRODUCT_DEFINITION", 2),
+             (None, 2)]  # the formation (any of its subtypes) -> the product
+    ref = sdr[0] if sdr else None
+    for name, idx in chain:
+        e = ent.get(int(ref)) if isinstance(ref, Ref) else None
+        if e is None:
+            return None
+        vals = e.parts.get(name) if name else next(iter(e.parts.values()))
+        if vals is None or len(vals) <= idx:
+            return None
+        ref = vals[idx]
+    prod = ent.get(int(ref)) if isinstance(ref, Ref) else None
+    if prod is None or "PRODUCT" not in prod.parts:
+        return None
+    vals = prod.parts["PRODUCT"]
+    pid = str(vals[0]) if vals and isinstance(vals[0], str) else ""
+    name = str(vals[1]) if len(vals) > 1 and isinstance(vals[1], str) else ""
+    return f"#{prod.id} PRODUCT {pid!r}" + (f" ({name!r})" if name and name != pid else "")
