@@ -73,7 +73,7 @@ from typing import Any, Literal
 import numpy as np
 
 from .bspline import BSplineCurve, FloatArray
-from .errors import InputTypeError, SplineError, StepError
+from .errors import DomainError, InputTypeError, SplineError, StepError
 from .occ import EdgeCurve, _edge_curve, bspline_edges
 from .step_read import StepCurve, StepProblem, StepReadResult, read_step
 
@@ -210,6 +210,7 @@ def _shapes(curves_or_shapes: Any) -> tuple[Any, list[float], dict[_Key, list[_E
     sources: dict[_Key, list[_Exact | None]] = {}
     for i, item in enumerate(items):
         if isinstance(item, BSplineCurve):
+            _check_range(i, *item.domain)
             shape = to_edge(_step_form(item))
         else:
             shape = getattr(item, "wrapped", item)
@@ -218,6 +219,8 @@ def _shapes(curves_or_shapes: Any) -> tuple[Any, list[float], dict[_Key, list[_E
                     f"curves_or_shapes[{i}] must be a BSplineCurve or a (non-null) OCCT,"
                     f" cadquery or build123d shape, got {type(item).__name__}"
                 )
+            for rec in bspline_edges(shape):
+                _check_range(i, rec.first, rec.last, "an edge of ")
         builder.Add(comp, shape)
     for rec in bspline_edges(comp):
         c = rec.curve
@@ -228,6 +231,20 @@ def _shapes(curves_or_shapes: Any) -> tuple[Any, list[float], dict[_Key, list[_E
         key, exact = _geom_key(_edge_curve(rec.edge)[0])
         sources.setdefault(key, []).append(exact)
     return comp, values, sources
+
+
+#: OCCT's ``Precision::PConfusion()``: its STEP reader drops an edge whose parameter range
+#: (last - first, as computed in floating point) is shorter.
+PCONFUSION = 1e-9
+
+
+def _check_range(i: int, first: float, last: float, what: str = "") -> None:
+    if not last - first >= PCONFUSION:
+        raise DomainError(
+            f"curves_or_shapes[{i}]: {what}the parameter range [{first!r}, {last!r}] is"
+            f" {last - first:.3g} long, shorter than OpenCASCADE's parametric confusion"
+            f" {PCONFUSION:g}: its STEP reader would drop the curve; reparametrize it (e.g."
+            " scale its knots) before writing")
 
 
 def _unperiodized(geom: Any) -> tuple[Any, FloatArray, FloatArray | None]:
@@ -306,7 +323,63 @@ def _exact_text(model: Any, values: list[float]) -> bytes:
             return (RANGE_FORMAT % next(iter(cands))).encode()
         return token
 
-    return _MAIN_TOKEN.sub(fix, text) if table else text
+    text = _MAIN_TOKEN.sub(fix, text) if table else text
+    return _exact_curve_reals(model, text)
+
+
+def _exact_curve_reals(model: Any, text: bytes) -> bytes:
+    """Every real of the B-spline curves and points, printed from the model's own doubles.
+
+    The token table above cannot tell apart two values that print alike with 16 digits
+    (two knots a few ulps apart near 1e220); here each real token of a
+    ``CARTESIAN_POINT`` or ``B_SPLINE_CURVE_WITH_KNOTS`` (plain or rational) entity
+    outside [RANGE_LO, RANGE_HI) is replaced, in order, by the 17-digit form of the value
+    the model holds at that place (the writer numbers entity ``#i`` as the model's i-th).
+    """
+    from OCP.StepGeom import (
+        StepGeom_BSplineCurveWithKnots,
+        StepGeom_BSplineCurveWithKnotsAndRationalBSplineCurve,
+        StepGeom_CartesianPoint,
+    )
+
+    from .step_syntax import _TOKEN, scan
+
+    body = text.decode("latin-1")
+    if not re.search(r"\d[eE][-+]?\d{3}|[eE]-99", body):
+        return text  # every real is in [RANGE_LO, RANGE_HI): already exact
+    parsed = scan(body)
+    n = model.NbEntities()
+    pieces = []
+    pos = 0
+    for eid, e in parsed.entities.items():
+        if not 0 < eid <= n:
+            continue
+        if not ("CARTESIAN_POINT" in e.parts or "B_SPLINE_CURVE_WITH_KNOTS" in e.parts):
+            continue
+        ent = model.Value(eid)
+        if isinstance(ent, StepGeom_CartesianPoint):
+            values = [ent.CoordinatesValue(j) for j in range(1, ent.NbCoordinates() + 1)]
+        elif isinstance(ent, (StepGeom_BSplineCurveWithKnots,
+                              StepGeom_BSplineCurveWithKnotsAndRationalBSplineCurve)):
+            values = [ent.KnotsValue(j) for j in range(1, ent.NbKnots() + 1)]
+            if isinstance(ent, StepGeom_BSplineCurveWithKnotsAndRationalBSplineCurve):
+                values += [ent.WeightsDataValue(j) for j in range(1, ent.NbWeightsData() + 1)]
+        else:
+            continue
+        stmt = body[e.start:e.end]
+        reals = [m for m in _TOKEN.finditer(stmt)
+                 if m.group()[0] in "+-0123456789" and "." in m.group()]
+        if len(reals) != len(values):
+            continue
+        for m, v in zip(reals, values):
+            if v != 0.0 and not RANGE_LO <= abs(v) < RANGE_HI:
+                pieces.append(body[pos: e.start + m.start()])
+                pieces.append(RANGE_FORMAT % v)
+                pos = e.start + m.end()
+    if not pieces:
+        return text
+    pieces.append(body[pos:])
+    return "".join(pieces).encode("latin-1")
 
 
 def _step_units() -> tuple[str, str]:
@@ -344,6 +417,9 @@ def write_step(curves_or_shapes: Any, path: str | os.PathLike[str], *,
         The folder does not exist or is not writable, or OCCT fails.
     InputTypeError
         Something that is neither a curve nor a shape.
+    DomainError
+        A curve (or a B-spline edge of a shape) whose parameter range is shorter
+        than OCCT's parametric confusion (1e-9): OCCT's reader would drop it.
     """
     from OCP.IFSelect import IFSelect_ReturnStatus
     from OCP.Interface import Interface_Static

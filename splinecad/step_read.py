@@ -327,7 +327,7 @@ def _named(name: str, reader: Any, omodel: Any, ids: list[int], model: StepModel
 
     edges = edge_curves(model)
     own = owners(model)
-    keys = _entity_curves(omodel, ids, model, bad) if ids else {}
+    keys = _entity_curves(omodel, ids, model) if ids else {}
     tr = reader.WS().TransferReader()
     # OCP's handles compare and hash by the object they hold (Model.Number answers 0)
     edge_index = {omodel.Value(i): eid for i, eid in enumerate(ids, start=1)
@@ -384,7 +384,7 @@ def _curve_key(c: BSplineCurve) -> _CurveKey:
     return (c.degree, np.asarray(c.knots).tobytes(), w, c.n_control, c.is_periodic)
 
 
-def _entity_curves(omodel: Any, ids: list[int], model: StepModel, bad: dict[int, str]
+def _entity_curves(omodel: Any, ids: list[int], model: StepModel
                    ) -> dict[_CurveKey, list[tuple[int, np.ndarray]]]:
     """What OCCT makes of each good 3-D B-spline curve entity, by knots and weights
     (``StepToGeom::MakeBSplineCurve`` crashes on 2-D ones: only 3-D entities go in)."""
@@ -398,8 +398,8 @@ def _entity_curves(omodel: Any, ids: list[int], model: StepModel, bad: dict[int,
 
     out: dict[_CurveKey, list[tuple[int, np.ndarray]]] = {}
     for i, eid in enumerate(ids, start=1):
-        e = model.entities.get(eid)
-        if eid in bad or e is None or not e.is_bspline_curve():
+        e = model.entities.get(eid)  # (a bad entity is a placeholder in this model)
+        if e is None or not e.is_bspline_curve():
             continue
         try:
             if bspline_data(model, e).dim != 3:

@@ -24,7 +24,7 @@ Examples
 >>> model.entities[1].params("CARTESIAN_POINT")
 [Str(''), [0.0, 1.5, 2.0]]
 >>> [str(p) for p in model.problems]
-["#2 (line 6): syntax: unexpected '.' after 1.5"]
+["#2 (line 6): syntax: CARTESIAN_POINT: unexpected '.' after 1.5"]
 """
 
 from __future__ import annotations
@@ -594,6 +594,10 @@ def _type_label(e: Entity) -> str:
     return "(" + " ".join(t for t in e.types if t in BSPLINE_TYPES) + ")"
 
 
+#: The end knot of a placeholder curve (a value no real file uses, so the reader can tell).
+PLACEHOLDER_KNOT = 0.31830988618379069
+
+
 def repaired_text(model: StepModel, bad: dict[int, str]) -> tuple[str, set[int]]:
     """The text with each bad B-spline curve entity replaced by a valid degree-1 curve on two
     new points, and the broken entities that only bad ones use left out, so that one bad
@@ -627,7 +631,7 @@ def repaired_text(model: StepModel, bad: dict[int, str]) -> tuple[str, set[int]]
         next_id += 2
         extra.append(f"#{a}=CARTESIAN_POINT('',({zero}));\n#{b}=CARTESIAN_POINT('',({one}));\n")
         pieces.append(f"\n#{eid}=B_SPLINE_CURVE_WITH_KNOTS('',1,(#{a},#{b}),.UNSPECIFIED.,.F.,"
-                      ".F.,(2,2),(0.,1.),.UNSPECIFIED.);")
+                      f".F.,(2,2),(0.,{PLACEHOLDER_KNOT!r}),.UNSPECIFIED.);")
     tail = model.text[pos:]
     m = re.search(r"(?m)^\s*ENDSEC\s*;", tail)
     at = m.start() if m is not None else len(tail)
