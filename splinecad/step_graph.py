@@ -25,7 +25,7 @@ from typing import Any
 
 from .step_syntax import Entity, Ref, StepModel, Str
 
-__all__ = ["EdgeRef", "Owner", "edge_curves", "curve_users", "owners"]
+__all__ = ["EdgeRef", "Owner", "edge_curves", "set_curves", "curve_users", "owners"]
 
 #: Curve entities whose first curve parameter is the 3-D curve they stand for.
 _CURVE_WRAPPERS = {"SURFACE_CURVE": 1, "SEAM_CURVE": 1, "INTERSECTION_CURVE": 1,
@@ -85,6 +85,21 @@ def edge_curves(model: StepModel) -> dict[int, EdgeRef]:
         sense = vals[4]
         same = None if not isinstance(sense, str) else {"T": True, "F": False}.get(str(sense))
         out[e.id] = EdgeRef(e.id, _resolve_curve(model, vals[3]), same)
+    return out
+
+
+def set_curves(model: StepModel) -> dict[int, int]:
+    """Curves listed (directly or trimmed) in a ``GEOMETRIC_CURVE_SET`` / ``GEOMETRIC_SET``:
+    curve entity id -> set id (readers make an edge of each)."""
+    out: dict[int, int] = {}
+    for kind in ("GEOMETRIC_CURVE_SET", "GEOMETRIC_SET"):
+        for e in model.of_type(kind):
+            vals = e.parts[kind]
+            items = vals[1] if len(vals) > 1 and isinstance(vals[1], list) else []
+            for item in items:
+                c = _resolve_curve(model, item)
+                if c is not None:
+                    out.setdefault(c, e.id)
     return out
 
 

@@ -41,7 +41,7 @@ import numpy as np
 from .bspline import BSplineCurve
 from .errors import NonFiniteError, SplineError, StepFileError
 from .occ import EdgeCurve
-from .step_graph import edge_curves, owners
+from .step_graph import edge_curves, owners, set_curves
 from .step_syntax import StepModel, bspline_data, check_bspline_curves, repaired_text, scan
 
 __all__ = ["StepCurve", "StepProblem", "StepReadResult", "read_step", "DEFAULT_TIMEOUT"]
@@ -361,18 +361,19 @@ def _named(name: str, reader: Any, omodel: Any, ids: list[int], model: StepModel
                              None if ref is None else ref.same_sense,
                              None if owner is None else owner.solid,
                              None if owner is None else owner.product, name))
-    expected: dict[int, int] = {}
+    expected: dict[int, str] = {}
     for ref in edges.values():
-        c = ref.curve
-        if c is not None and c not in bad and c in model.entities \
-                and model.entities[c].is_bspline_curve():
-            expected.setdefault(c, ref.edge)
-    for c, edge in sorted(expected.items()):
-        if c not in seen:
-            e = model.entities[c]
-            problems.append(StepProblem(name, c, "transfer",
-                                        f"the B-spline curve of EDGE_CURVE #{edge} did not come"
-                                        " through OCCT's transfer", model.line_of(e.start)))
+        expected.setdefault(ref.curve or 0, f"EDGE_CURVE #{ref.edge}")
+    for c, owner in set_curves(model).items():
+        e = model.entities.get(c)
+        if e is not None and "B_SPLINE_CURVE_WITH_KNOTS" in e.parts:  # (matched by its data)
+            expected.setdefault(c, f"{model.entities[owner].types[0]} #{owner}")
+    for c, user in sorted(expected.items()):
+        e = model.entities.get(c)
+        if c in seen or c in bad or e is None or not e.is_bspline_curve():
+            continue
+        problems.append(StepProblem(name, c, "transfer", f"the B-spline curve of {user} did not"
+                                    " come through OCCT's transfer", model.line_of(e.start)))
     return out
 
 
@@ -487,8 +488,10 @@ def _read_isolated(src: Path, text: str, bad: dict[int, str], convert: bool,
 def _child_main() -> None:
     """The child process: read the request from stdin, write the pickled answer to stdout."""
     name, file, bad, convert = pickle.loads(sys.stdin.buffer.read())
-    out = sys.stdout.buffer
-    sys.stdout = sys.stderr  # nothing else may reach the pickle stream
+    sys.stdout.flush()
+    out = os.fdopen(os.dup(1), "wb")
+    os.dup2(2, 1)  # OCCT's own messages go to stderr, never into the pickle stream
+    sys.stdout = sys.stderr
     text = Path(file).read_bytes()
     model = scan(text)
     recs, problems = _occt_read(Path(name), Path(file), model, bad, convert)

@@ -245,6 +245,8 @@ def _parse_params(tokens: list[str], i: int, refs: list[int]) -> tuple[list[Any]
         if c == "(":
             value, i = _parse_params(tokens, i, refs)
         elif c == "#":
+            if len(tok) == 1:
+                raise _Syntax("'#' without an entity number")
             value = Ref(tok[1:])
             refs.append(int(value))
             i += 1
@@ -296,15 +298,15 @@ _NON_FINITE_WORDS = frozenset({"NAN", "INF", "INFINITY", "NANQ", "NANS"})
 
 
 def _parse_entity(text: str, start: int, end: int, model: StepModel) -> None:
-    m = _HEAD.match(text, start, end)
+    stmt = text[start:end]
+    if "/*" in stmt:
+        stmt = _COMMENT.sub(" ", stmt)
+    m = _HEAD.match(stmt)
     if m is None:
-        body = text[start:end].strip()
-        model.add(None, "syntax", f"not an entity instance: {body[:60]!r}", start)
+        model.add(None, "syntax", f"not an entity instance: {stmt.strip()[:60]!r}", start)
         return
     eid = int(m.group(1))
-    body = text[m.end(): end - 1]
-    if "/*" in body:
-        body = _COMMENT.sub(" ", body)
+    body = stmt[m.end(): -1]
     kw = _KEYWORD.match(body)
     kind = kw.group(1).upper() if kw else ""
     if eid in model.entities or eid in model.broken:
@@ -346,6 +348,10 @@ def _parse_entity(text: str, start: int, end: int, model: StepModel) -> None:
     except _Syntax as exc:
         model.broken[eid] = (start, end, kind)
         model.add(eid, "syntax", f"{kind or 'entity'}: {exc.args[0]}", start)
+        return
+    except (ValueError, IndexError, RecursionError) as exc:  # never let a bad file escape
+        model.broken[eid] = (start, end, kind)
+        model.add(eid, "syntax", f"{kind or 'entity'}: cannot be parsed ({exc})", start)
         return
     model.entities[eid] = Entity(eid, parts, refs, start, end)
 

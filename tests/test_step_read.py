@@ -1,0 +1,327 @@
+"""read_step on corrupted STEP files: a clear error naming the entity, no crash, nothing lost.
+
+The reproducers of ../shared/repro (repro_step_read_segfault.py,
+repro_step_exact_knots_merged.py, repro_step_short_domain_lost.py) as tests, the
+corruptions of the issue applied to a real corpus file (entity #1144 of
+occt__bug27693_cornetta-step.stp) and to a file written here, and a generated set of
+edits (truncations, deleted and duplicated lines, changed delimiters) run in a child
+process so that a crash fails the test instead of killing pytest.  The oracle for
+"nothing lost" is the file before the edit: every other curve comes back bit for bit.
+Set SPLINECAD_STEP_EDITS=N for a larger generated set (default: a small CI slice).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import random
+import re
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from splinecad import BSplineCurve, knots
+from splinecad.errors import DomainError, SplineError, StepFileError
+
+pytest.importorskip("OCP")
+from splinecad import step  # noqa: E402
+from splinecad.step_syntax import scan  # noqa: E402
+
+CORNETTA = "occt__bug27693_cornetta-step.stp"
+
+
+def _two_curves() -> list[BSplineCurve]:
+    c1 = BSplineCurve([[0, 0, 0], [1, 2, 0], [3, 2, 1], [4, 0, 0]], knots.clamped_uniform(4, 3), 3)
+    c2 = BSplineCurve([[0, 0, 0], [1, 2, 0], [3, 2, 1], [4, 0, 0], [5, 1, 1]],
+                      knots.clamped_uniform(5, 2), 2, weights=[1, 2, 1, 2, 1])
+    return [c1, c2]
+
+
+def _bspline_statement(text: str, degree: int) -> str:
+    m = re.search(rf"#\d+ = B_SPLINE_CURVE_WITH_KNOTS\('',{degree},.*?;", text, re.S)
+    assert m is not None
+    return m.group()
+
+
+def _run(code: str, timeout: float = 600) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True,
+                          text=True, timeout=timeout,
+                          env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
+
+
+# -- the crash edits (repro_step_read_segfault.py) ----------------------------------------
+def test_crash_edits_give_step_file_error_naming_the_entity(tmp_path: Path) -> None:
+    """'(' before the knot list removed; the entity's first line duplicated: both used to
+    kill the process in TransferRoots.  Run in a child process (a crash fails here)."""
+    text = step.write_step(_two_curves(), tmp_path / "ok.step").read_text()
+    stmt = _bspline_statement(text, 3)
+    eid = int(stmt[1:stmt.index(" ")])
+    first = stmt.splitlines(keepends=True)[0]
+    variants = {"paren": text.replace(stmt, stmt.replace("(4,4),(", "(4,4),", 1)),
+                "dup": text.replace(first, first + first, 1)}
+    for name, body in variants.items():
+        assert body != text
+        (tmp_path / f"{name}.step").write_text(body)
+    res = _run(f"""
+        import json
+        from pathlib import Path
+        from splinecad import step
+        from splinecad.errors import StepFileError
+        out = {{}}
+        for name in ("paren", "dup"):
+            path = Path({str(tmp_path)!r}) / (name + ".step")
+            try:
+                step.read_step(path)
+                raised = None
+            except StepFileError as exc:
+                raised = str(exc)
+            col = step.read_step(path, errors="collect")
+            out[name] = [raised, [p.entity for p in col.problems], len(col.curves),
+                         [c.entity for c in col.curves]]
+        print(json.dumps(out))
+    """)
+    assert res.returncode == 0, res.stderr[-3000:]
+    out = json.loads(res.stdout.strip().splitlines()[-1])
+    for name, (raised, entities, n_curves, kept) in out.items():
+        assert raised is not None and f"#{eid}" in raised and "ok.step" not in raised, name
+        assert str(tmp_path / f"{name}.step") in raised
+        assert eid in entities, (name, entities)
+        assert n_curves == 1 and eid not in kept, name  # the other curve is not lost
+
+
+def test_cli_survives_the_crash_edit(tmp_path: Path) -> None:
+    text = step.write_step(_two_curves(), tmp_path / "ok.step").read_text()
+    stmt = _bspline_statement(text, 3)
+    bad = tmp_path / "bad.step"
+    bad.write_text(text.replace(stmt, stmt.replace("(4,4),(", "(4,4),", 1)))
+    res = _run(f"""
+        import sys
+        from splinecad.cli import main
+        sys.exit(main(["validate", {str(bad)!r}, "--report", {str(tmp_path / "rep")!r},
+                       "--no-progress"]))
+    """)
+    assert res.returncode not in (0, -11), res.stderr[-2000:]
+    assert "#" + stmt[1:stmt.index(" ")] in res.stdout
+
+
+# -- the corruptions of the issue ----------------------------------------------------------
+def _edits(stmt: str, knot: str, first_knots: str, degree: str) -> dict[str, tuple[str, str]]:
+    """name -> (edited statement, what the message must say)."""
+    return {
+        "letters in a knot": (stmt.replace(knot, knot[:-6] + "AB" + knot[-4:], 1), "syntax"),
+        "two decimal points": (stmt.replace(knot, knot[:3] + "." + knot[3:], 1), "syntax"),
+        "decreasing knot": (stmt.replace(knot, "-99.5", 1), "knots must increase"),
+        "multiplicity 4 -> 5": (stmt.replace(first_knots, "(5," + first_knots[3:], 1),
+                                "multiplicity 5"),
+        "degree 0": (stmt.replace(degree, "('',0,", 1), "degree 0"),
+        "degree 40": (stmt.replace(degree, "('',40,", 1), "degree 40"),
+        "1.E+400": (stmt.replace(knot, "1.E+400", 1), "not a finite number"),
+        "NAN": (stmt.replace(knot, "NAN", 1), "not a finite number"),
+        "'(' removed": (stmt.replace(".F.,(4,", ".F.,4,", 1), "syntax"),
+    }
+
+
+def test_corruptions_of_a_corpus_file(step_corpus: list[Path], tmp_path: Path) -> None:
+    """Entity #1144 of the cornetta file: each corruption names #1144, raises, and with
+    errors='collect' every other curve of the file comes back bit for bit."""
+    src = next((p for p in step_corpus if p.name == CORNETTA), None)
+    if src is None:
+        pytest.skip(f"{CORNETTA} not in the corpus")
+    text = src.read_text(encoding="latin-1")
+    stmt = text[text.index("#1144=B_SPLINE"):]
+    stmt = stmt[: stmt.index(";") + 1]
+    good = {r.entity: r.curve for r in step.read_step(src)}
+    assert 1144 in good and len(good) > 100
+    for name, (edited, says) in _edits(stmt, "-7.05956363784271", "(4,1,1,1,1,1,",
+                                       "('',3,").items():
+        assert edited != stmt, name
+        path = tmp_path / f"{name}.stp"
+        path.write_text(text.replace(stmt, edited), encoding="latin-1")
+        with pytest.raises(StepFileError) as info:
+            step.read_step(path)
+        msg = str(info.value)
+        assert "#1144" in msg and str(path) in msg and says in msg, (name, msg)
+        res = step.read_step(path, errors="collect")
+        assert [p.entity for p in res.problems] == [1144], (name, res.problems)
+        assert not res.isolated
+        back = {r.entity: r.curve for r in res.curves}
+        assert set(back) == set(good) - {1144}, name
+        assert all(back[k] == good[k] for k in back), name
+
+
+def test_corruptions_of_a_written_file(tmp_path: Path) -> None:
+    """The same corruptions on a file written here (no corpus needed)."""
+    curves = _two_curves()
+    text = step.write_step(curves, tmp_path / "ok.step").read_text()
+    stmt = _bspline_statement(text, 3)
+    eid = int(stmt[1:stmt.index(" ")])
+    knot = re.findall(r"[-+]?\d\.\d*E[-+]\d+", stmt)[-1]  # the last knot (its only reals)
+    for name, (edited, says) in _edits(stmt, knot, "(4,4)", "('',3,").items():
+        if edited == stmt:
+            continue
+        path = tmp_path / "bad.step"
+        path.write_text(text.replace(stmt, edited))
+        with pytest.raises(StepFileError, match=f"#{eid}") as info:
+            step.read_step(path)
+        assert says in str(info.value), (name, str(info.value))
+        assert info.value.path == str(path) and info.value.problems
+        res = step.read_step(path, errors="collect")
+        assert eid in {p.entity for p in res.problems}, name
+        assert [r.curve.degree for r in res.curves] == [2], name
+
+
+def test_one_untransferable_entity_does_not_empty_the_file(tmp_path: Path) -> None:
+    """OCCT's TransferRoots transfers nothing when one entity is bad: the placeholder
+    repair keeps the others."""
+    text = step.write_step(_two_curves(), tmp_path / "ok.step").read_text()
+    stmt = _bspline_statement(text, 3)
+    path = tmp_path / "mult.step"
+    path.write_text(text.replace(stmt, stmt.replace("(4,4)", "(5,4)", 1)))
+    res = step.read_step(path, errors="collect")
+    assert len(res.curves) == 1 and res.curves[0].curve.degree == 2
+    assert res.problems[0].kind == "bspline" and "multiplicit" in res.problems[0].reason
+
+
+def test_structure_problems(tmp_path: Path) -> None:
+    path = tmp_path / "t.step"
+    path.write_text("ISO-10303-21;\nHEADER;\nENDSEC;\nDATA;\n#1=CARTESIAN_POINT('',(0.,0.,0.));\n")
+    res = step.read_step(path, errors="collect")
+    reasons = " ".join(p.reason for p in res.problems)
+    assert "ENDSEC" in reasons and "END-ISO-10303-21" in reasons
+    path.write_text("ISO-10303-21;\nHEADER;\nENDSEC;\nDATA;\n#1=LINE('',#2,#3);\nENDSEC;\n"
+                    "END-ISO-10303-21;\n")
+    with pytest.raises(StepFileError, match="#1.*#2, #3"):
+        step.read_step(path)
+    with pytest.raises(SplineError, match="errors"):
+        step.read_step(path, errors="ignore")  # type: ignore[arg-type]
+
+
+def test_scan_finds_the_problems() -> None:
+    body = ("ISO-10303-21;HEADER;ENDSEC;DATA;#1=CARTESIAN_POINT('a;b',(0.,1.E+400,2.));"
+            "#2=CARTESIAN_POINT('',(1.0.,2.,3.));#3=FOO(#1,'it''s');#3=BAR();"
+            "/* a comment ; */#4=(A(1)B((2,3)));#5=X(1,,2);ENDSEC;END-ISO-10303-21;")
+    m = scan(body)
+    got = {(p.entity, p.kind) for p in m.problems}
+    assert got == {(1, "value"), (2, "syntax"), (3, "syntax"), (5, "syntax")}, m.problems
+    assert m.entities[3].params("FOO")[1] == "it's"
+    assert m.entities[4].types == ("A", "B")
+
+
+# -- generated edits ---------------------------------------------------------------------
+def _generated(text: str, n: int, seed: int) -> list[tuple[str, str]]:
+    rng = random.Random(seed)
+    lines = text.splitlines(keepends=True)
+    delims = [j for j, ch in enumerate(text) if ch in "(),;='"]
+    out = []
+    for k in range(n):
+        kind = ("trunc", "del", "dup", "delim")[k % 4]
+        if kind == "trunc":
+            j = rng.randrange(len(text))
+            out.append((f"truncated at {j}", text[:j]))
+        elif kind == "del":
+            i = rng.randrange(len(lines))
+            out.append((f"line {i + 1} deleted", "".join(lines[:i] + lines[i + 1:])))
+        elif kind == "dup":
+            i = rng.randrange(len(lines))
+            out.append((f"line {i + 1} duplicated", "".join(lines[: i + 1] + lines[i:])))
+        else:
+            j = rng.choice(delims)
+            new = rng.choice(["", "(", ")", ",", ";", "=", "'"])
+            out.append((f"{text[j]!r} at {j} -> {new!r}", text[:j] + new + text[j + 1:]))
+    return out
+
+
+def test_generated_edits_never_crash_or_hang(tmp_path: Path) -> None:
+    """Each edit: read_step raises StepFileError exactly when errors='collect' lists
+    problems; a clean read gives the two curves bit for bit; nothing crashes (the child
+    running them all would die) or hangs (time limit)."""
+    curves = _two_curves()
+    text = step.write_step(curves, tmp_path / "ok.step").read_text()
+    n = int(os.environ.get("SPLINECAD_STEP_EDITS", "16"))
+    edits = _generated(text, n, seed=1)
+    folder = tmp_path / "edits"
+    folder.mkdir()
+    for k, (_, body) in enumerate(edits):
+        (folder / f"{k}.step").write_text(body)
+    # collect mode runs OCCT (in a child when the scan cannot clear the file): a few of them
+    collect = list(range(0, len(edits), 4 if n <= 16 else 1))
+    res = _run(f"""
+        import json
+        from pathlib import Path
+        from splinecad import step
+        from splinecad.errors import StepFileError
+        out = []
+        for k in range({len(edits)}):
+            path = Path({str(folder)!r}) / f"{{k}}.step"
+            try:
+                step.read_step(path)
+                raised = ""
+            except StepFileError as exc:
+                raised = str(exc)
+            row = [raised, None]
+            if k in {collect!r}:
+                col = step.read_step(path, errors="collect", timeout=120)
+                row[1] = [len(col.problems), [r.curve.degree for r in col.curves]]
+            out.append(row)
+        print(json.dumps(out))
+    """, timeout=1800)
+    assert res.returncode == 0, res.stderr[-3000:]
+    out = json.loads(res.stdout.strip().splitlines()[-1])
+    for (name, _), (raised, col) in zip(edits, out):
+        if col is not None:
+            assert bool(raised) == bool(col[0]), name
+            if not col[0]:
+                assert sorted(col[1]) == [2, 3], name
+        if raised:
+            assert "problem" in raised, (name, raised)
+
+
+# -- round trips (repro_step_exact_knots_merged.py, repro_step_short_domain_lost.py) -------
+def test_knots_six_ulps_apart_near_1e220_stay_distinct(tmp_path: Path) -> None:
+    kn = [0.0] * 6 + [1.7327494812798457e+220, 1.7327494812798465e+220] + [2.3e222] * 6
+    c = BSplineCurve(np.random.default_rng(0).uniform(-1, 1, (8, 3)), kn, 5)
+    (back,) = step.read_step(step.write_step(c, tmp_path / "k.step"))
+    assert back.curve == c
+    assert back.curve.knots[6] != back.curve.knots[7]
+
+
+def test_values_sharing_a_16_digit_form_stay_distinct(tmp_path: Path) -> None:
+    """Poles and weights too, at both ends of the double range."""
+    big = np.nextafter(1.7327494812798457e+220, np.inf)
+    tiny = 1.2345678901234567e-150
+    pts = np.array([[big, 1.0, 2.0], [np.nextafter(big, np.inf), tiny, 0.0],
+                    [np.nextafter(tiny, 1.0), 3.0, 4.0], [5.0, 6.0, 7.0]])
+    c = BSplineCurve(pts, knots.clamped_uniform(4, 3), 3, weights=[1.0, 2.0, 3.0, 1.0])
+    (back,) = step.read_step(step.write_step(c, tmp_path / "p.step"))
+    assert np.array_equal(back.curve.control_points, pts)
+
+
+def test_short_domain_is_refused_not_lost(tmp_path: Path) -> None:
+    ctrl = [[0, 0, 0], [1, 2, 0], [3, 2, 1], [4, 0, 0]]
+    ok = BSplineCurve(ctrl, knots.clamped_uniform(4, 3, (0.0, 1e-9)), 3)
+    assert len(step.read_step(step.write_step([ok], tmp_path / "ok.step"))) == 1
+    for a, length in ((0.0, 1e-12), (0.0, 5e-10), (1000.0, 1e-9)):
+        c = BSplineCurve(ctrl, knots.clamped_uniform(4, 3, (a, a + length)), 3)
+        with pytest.raises(DomainError, match=r"curves_or_shapes\[1\].*parametric confusion"):
+            step.write_step([ok, c], tmp_path / "short.step")
+    assert not (tmp_path / "short.step").exists()
+
+
+# -- the corpus: clean, named --------------------------------------------------------------
+def test_corpus_reads_clean_with_entities(step_corpus: list[Path]) -> None:
+    for path in step_corpus:
+        res = step.read_step(path, errors="collect")
+        assert res.problems == [] and not res.isolated, (path.name, res.problems[:3])
+        text = pathlib.Path(path).read_text(encoding="latin-1")
+        if "EDGE_CURVE" in text:
+            named = [r for r in res.curves if r.entity is not None]
+            assert named, path.name
+            for r in named:
+                assert re.search(rf"(?m)^#{r.entity}\s*=", text), (path.name, r.entity)
+            assert any(r.edge_entity is not None and r.same_sense is not None
+                       and r.solid is not None for r in res.curves), path.name
