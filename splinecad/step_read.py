@@ -302,7 +302,7 @@ def _occt_read(src: Path, file: Path, model: StepModel, bad: dict[int, str],
 
 def _occt_fails(name: str, reader: Any, ids: list[int]) -> list[StepProblem]:
     """The failures OCCT's parser recorded (its ReadFile says done anyway)."""
-    out = []
+    out: list[StepProblem] = []
     checks = reader.WS().ModelCheckList()
     if checks.IsEmpty(True):
         return out
@@ -364,10 +364,10 @@ def _named(name: str, reader: Any, omodel: Any, ids: list[int], model: StepModel
     expected: dict[int, str] = {}
     for ref in edges.values():
         expected.setdefault(ref.curve or 0, f"EDGE_CURVE #{ref.edge}")
-    for c, owner in set_curves(model).items():
+    for c, holder in set_curves(model).items():
         e = model.entities.get(c)
         if e is not None and "B_SPLINE_CURVE_WITH_KNOTS" in e.parts:  # (matched by its data)
-            expected.setdefault(c, f"{model.entities[owner].types[0]} #{owner}")
+            expected.setdefault(c, f"{model.entities[holder].types[0]} #{holder}")
     for c, user in sorted(expected.items()):
         e = model.entities.get(c)
         if c in seen or c in bad or e is None or not e.is_bspline_curve():
