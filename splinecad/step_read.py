@@ -350,7 +350,9 @@ def _named(name: str, reader: Any, omodel: Any, ids: list[int], model: StepModel
                 and model.entities[ref.curve].is_bspline_curve():
             eid = ref.curve  # the EDGE_CURVE says which entity its curve is
         else:
-            eid = _match(rec.curve, keys)
+            same = _match(rec.curve, keys)
+            seen.update(same)
+            eid = same[0] if same else None
         if eid in bad or (ref is not None and ref.curve in bad):
             continue  # the placeholder of a bad entity
         if eid is not None:
@@ -428,22 +430,23 @@ def _shape_of(pts: np.ndarray) -> np.ndarray:
     return d / top if top > 0 else d
 
 
-def _match(c: BSplineCurve, keys: dict[_CurveKey, list[tuple[int, np.ndarray]]]) -> int | None:
-    """The entity whose OCCT curve is ``c`` (up to the file's unit and placement)."""
+def _match(c: BSplineCurve, keys: dict[_CurveKey, list[tuple[int, np.ndarray]]]
+           ) -> list[int]:
+    """The entities whose OCCT curve is ``c`` (up to the file's unit and placement): the
+    first is the record's; several when the file holds the same curve more than once."""
     cands = keys.get(_curve_key(c))
     if not cands:
-        return None
+        return []
     pts = np.asarray(c.control_points)
-    for eid, q in cands:
-        if q.shape == pts.shape and np.array_equal(q, pts):
-            return eid
+    exact = [eid for eid, q in cands if q.shape == pts.shape and np.array_equal(q, pts)]
+    if exact:
+        return exact
     if len(cands) == 1:
-        return cands[0][0]
+        return [cands[0][0]]
     sig = _shape_of(pts)
     errs = [float(np.abs(_shape_of(q) - sig).max()) if q.shape == pts.shape else math.inf
             for _, q in cands]
-    best = int(np.argmin(errs))
-    return cands[best][0] if errs[best] < 1e-9 else None
+    return [eid for (eid, _), e in zip(cands, errs) if e < 1e-9]
 
 
 # -- OCCT in a child process -------------------------------------------------------------

@@ -400,10 +400,24 @@ def test_corpus_curves_agree_with_occt(step_corpus: list[Path]) -> None:
 
 
 def test_corpus_higher_derivatives_agree_with_occt(step_corpus: list[Path]) -> None:
-    rng = np.random.default_rng(0)
+    """D0..D3 within the sum of the two kernels' rounding bounds, which come from each
+    span's differenced control points (a fixed 1e-12 of the size fails D3 on good
+    curves); beyond them exact arithmetic must show splinecad within its own bound."""
+    from validation.audit_curve import kernel_agreement
+    from validation.audit_tolerance import derivative_bounds
+
+    total = 0
     for path in step_corpus:
-        for rec in step.read_step(path):
-            _check_agreement(rec.curve, _params(rec.curve, rng), orders=(2, 3))
+        for rec in step.read_step(path, periodic=False):
+            res = kernel_agreement(rec.curve)
+            assert res["status"] != "fail", (path.name, rec.entity, res["detail"])
+            total += 1
+    assert total > 1000
+    # the bound is not vacuous: far below the derivatives themselves
+    c = BSplineCurve([[0, 0, 0], [1, 2, 0], [3, 2, 1], [4, 0, 0]], knots.clamped_uniform(4, 3), 3)
+    u = np.linspace(0, 1, 7)
+    bound = derivative_bounds(c, u, 3)
+    assert (bound < 1e-13 * np.linalg.norm(c.derivatives(u, 3), axis=-1).max(axis=0)).all()
 
 
 def test_corpus_round_trip(step_corpus: list[Path], tmp_path: Path) -> None:

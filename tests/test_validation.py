@@ -192,17 +192,19 @@ def test_audit_bad_files(tmp_path) -> None:  # type: ignore[no-untyped-def]
     garbage = tmp_path / "garbage.step"
     garbage.write_text("ISO-10303-21;\nHEADER;\nthis is not STEP\n")
     for path, why in ((tmp_path / "missing.step", "no such file"), (empty, "empty"),
-                      (garbage, "StepFileError"), (tmp_path, "not a file")):
+                      (garbage, "problem"), (tmp_path, "not a file")):
         entry = audit_file(path)
         assert entry["status"] == "error" and why in entry["reason"], entry
+    assert audit_file(garbage, isolate=False)["problems"]
 
 
 def test_audit_corpus_structure(step_corpus) -> None:  # type: ignore[no-untyped-def]
     entry = audit_file(step_corpus[-1])
     assert entry["status"] != "error" and entry["curves"]
     for c in entry["curves"]:
-        assert {"degree", "knots", "multiplicities", "rational", "form", "continuity",
-                "agreement", "warnings"} <= set(c)
+        assert {"entity", "edges", "solid", "product", "degree", "knots", "multiplicities",
+                "rational", "form", "quality", "kernel", "warnings", "status"} <= set(c)
         assert len(c["knots"]) == len(c["multiplicities"])
-        for k in c["continuity"]:
-            assert k["measured"] >= k["expected"]
+        for k in c["quality"]["knot_continuity"]:
+            if k["expected"] is not None and k["parametric"] != "inf":
+                assert k["parametric"] >= k["expected"]

@@ -1,226 +1,247 @@
-"""Audit a user's STEP files: every B-spline curve, what it is, and anything suspicious.
+"""Audit a user's STEP files: every B-spline curve, named by its entity, with two verdicts.
 
-For each curve: degree, poles, knots and multiplicities, rational or not,
-periodic / clamped / unclamped, the measured continuity at each knot, the
-agreement of splinecad's evaluation with OCCT's (D0..D3 at random parameters
-and at the knots, both limits), and warnings: degenerate spans (all of a span's
-control points coincide), nearly coincident knots, extreme weight ratios, and
-OCCT's reported continuity disagreeing with the measured one.
+For each file: the problems of the file itself (syntax failures, non-finite
+values, B-spline entities OCCT would refuse or that did not come through, each
+naming its entity ``#id``; see :func:`splinecad.step.read_step`), then for each
+B-spline curve entity: the edges that use it (``EDGE_CURVE`` ids, parameter
+ranges, ``same_sense``), the solid and product it belongs to, degree, knots
+(full precision) and multiplicities, and two verdicts
+(:mod:`validation.audit_curve`):
 
-A missing or malformed file is reported with its reason; the other files are
-still audited.
+- **file quality**: gaps, kinks, G1/G2 at knots and seams, nearly coincident
+  knots, degenerate and tiny spans -- on the range the edges use;
+- **kernel agreement**: splinecad vs OCCT within condition-aware bounds, exact
+  arithmetic as referee; scipy in its own column.
+
+Exit codes (:func:`exit_code`), bit flags that add up: 0 every file clean
+(warnings do not fail), 1 a file could not be read or has problems (corruption),
+4 a file-quality failure (a gap), 8 a kernel failure (splinecad outside its own
+bound of the exact value); 2 is the command's usage / report-folder error.
+
+Each file is audited in isolation (a reusable worker process, restarted when a
+file crashes it) with a time limit, so one bad file never stops the others.
 """
 
 from __future__ import annotations
 
 import os
+import queue
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
+from .audit_curve import file_quality, kernel_agreement
 
-from splinecad import BSplineCurve
-from splinecad import knots as _knots
+#: Suffixes of the files a folder argument contributes (compared case-insensitively).
+SUFFIXES = (".step", ".stp", ".p21")
+#: Default report folder of the audit (never the battery's ``validation-report``).
+REPORT_DIR = "step-audit-report"
+#: Default time limit per file, in seconds.
+TIMEOUT = 300.0
 
-from . import occt
-from .cases import Case
-from .checks import continuity, evaluation
-from .checks.base import ERROR, FAIL, TOL, Context
+EXIT_OK, EXIT_UNREADABLE, EXIT_USAGE, EXIT_QUALITY, EXIT_KERNEL = 0, 1, 2, 4, 8
 
-#: Knots closer than this fraction of the domain are reported as nearly coincident.
-NEAR_KNOT = 1e-8
-#: Weight ratios above this are reported.
-WEIGHT_RATIO = 1e6
+_WORKER: Any = None
 
 
-def audit_curve(curve: BSplineCurve, label: str, index: int) -> dict[str, Any]:
-    """Everything the audit says about one curve (JSON-ready)."""
-    flat = curve.periodic_knots if curve.is_periodic else curve.knots
-    assert flat is not None
+def find_step_files(args: list[str]) -> list[str]:
+    """Files and folders (searched recursively for .step/.stp/.p21, any case), in order;
+    a missing path is kept (its audit says so)."""
+    out: list[str] = []
+    for a in args:
+        p = Path(a)
+        if p.is_dir():
+            out += sorted(str(f) for f in p.rglob("*")
+                          if f.is_file() and f.suffix.lower() in SUFFIXES)
+        else:
+            out.append(a)
+    return out
+
+
+def _curve_entry(i: int, recs: list[Any]) -> dict[str, Any]:
+    rec = recs[0]
+    c = rec.curve
+    from splinecad import knots as _knots
+
+    flat = c.periodic_knots if c.is_periodic else c.knots
     distinct, mults = _knots.multiplicities(flat)
-    kind = "periodic" if curve.is_periodic else "clamped" if curve.is_clamped else "unclamped"
-    info: dict[str, Any] = {
-        "index": index, "degree": curve.degree, "poles": int(len(curve.periodic_control_points)),
-        "knots": distinct.tolist(), "multiplicities": mults.tolist(),
-        "rational": curve.is_rational, "form": kind, "domain": list(curve.domain),
-        "size": curve.size, "warnings": [], "status": "ok"}
-    ctx = Context(Case("step", index, 0, curve, label))
-    warnings: list[str] = info["warnings"]
-    # continuity at each interior knot
-    u, m, jumps, measured = continuity.knot_jumps(ctx)
-    info["continuity"] = [{"u": float(x), "multiplicity": int(k), "expected": int(curve.degree - k),
-                           "measured": int(c)} for x, k, c in zip(u, m, measured)]
-    cont = continuity.continuity(ctx)
-    if cont.occt_discrepancy:
-        warnings.append(f"OCCT continuity: {cont.occt_discrepancy}")
-    if cont.status == FAIL:
-        warnings.append(f"continuity below C^(p-m): {cont.detail}")
-    # agreement with OCCT
-    checks = [evaluation.eval_random(ctx), evaluation.eval_knots(ctx), evaluation.eval_scipy(ctx)]
-    info["agreement"] = {r.check: {"status": r.status, "measured": r.measured,
-                                   "tolerance": r.tolerance, "detail": r.detail,
-                                   "occt_discrepancy": r.occt_discrepancy} for r in checks}
-    worst = max((r.measured for r in checks if r.measured is not None), default=None)
-    info["worst_agreement"] = worst
-    if any(r.status in (FAIL, ERROR) for r in checks):
-        info["status"] = "fail"
-    for r in checks:
-        if r.occt_discrepancy:
-            warnings.append(f"OCCT evaluation: {r.occt_discrepancy}")
-    # suspicious structure
-    p = curve.degree
-    pts = curve.control_points
-    k = curve.knots
-    degenerate = [j for j in range(p, curve.n_control) if k[j] < k[j + 1]
-                  and np.ptp(pts[j - p: j + 1], axis=0).max() <= TOL * ctx.scale]
-    if degenerate:
-        warnings.append(f"{len(degenerate)} degenerate span(s) (all control points coincide),"
-                        f" first on [{k[degenerate[0]]:.17g}, {k[degenerate[0] + 1]:.17g}]")
-    gaps = np.diff(distinct)
-    near = np.flatnonzero(gaps < NEAR_KNOT * ctx.length)
-    if near.size:
-        g = float(gaps[near].min())
-        warnings.append(f"{near.size} pair(s) of nearly coincident knots, smallest gap"
-                        f" {g:.3e} ({g / ctx.length:.1e} of the domain)")
-    if curve.weights is not None:
-        ratio = float(curve.weights.max() / curve.weights.min())
-        if ratio > WEIGHT_RATIO:
-            warnings.append(f"weight ratio {ratio:.2e}")
-    if curve.is_clamped and (np.allclose(pts[0], pts[1], rtol=0, atol=TOL * ctx.scale)
-                             or np.allclose(pts[-1], pts[-2], rtol=0, atol=TOL * ctx.scale)):
-        warnings.append("a zero end leg: the end tangent vanishes")
-    return info
+    edges = [{"edge": r.edge_entity, "first": r.first, "last": r.last,
+              "same_sense": r.same_sense, "reversed": r.reversed} for r in recs]
+    label = (f"#{rec.entity}" if rec.entity is not None else
+             f"edge #{rec.edge_entity}" if rec.edge_entity is not None else
+             f"curve {i} (made by OCCT's reader)")
+    entry: dict[str, Any] = {
+        "index": i, "entity": rec.entity, "label": label, "edges": edges,
+        "solid": rec.solid, "product": rec.product, "in_file": rec.entity is not None,
+        "degree": c.degree, "poles": int(len(c.periodic_control_points)),
+        "knots": [float(x) for x in distinct], "multiplicities": [int(m) for m in mults],
+        "rational": c.is_rational,
+        "form": "periodic" if c.is_periodic else "clamped" if c.is_clamped else "unclamped",
+        "domain": list(c.domain), "size": c.size}
+    try:
+        q = file_quality(c, edges)
+    except Exception as exc:  # a finding about this curve, the others go on
+        q = {"status": "fail", "errors": [f"quality check failed: {type(exc).__name__}: {exc}"],
+             "warnings": [], "range": list(c.domain), "knot_continuity": []}
+    try:
+        k = kernel_agreement(c, seed=i)
+    except Exception as exc:
+        k = {"status": "fail", "vs_occt": None, "vs_scipy": None,
+             "detail": f"agreement check failed: {type(exc).__name__}: {exc}"}
+    entry["quality"], entry["kernel"] = q, k
+    entry["warnings"] = list(q["warnings"]) + ([f"OCCT discrepancy: {k['detail']}"]
+                                               if k["status"] == "occt" else [])
+    failed = q["status"] == "fail" or k["status"] == "fail"
+    entry["status"] = "fail" if failed else "warn" if entry["warnings"] else "ok"
+    return entry
 
 
-def audit_file(path: str | os.PathLike[str]) -> dict[str, Any]:
-    """Audit one STEP file; a missing or unreadable file gives status "error" and the reason."""
+def audit_file(path: str | os.PathLike[str], *, isolate: bool = True,
+               timeout: float = TIMEOUT) -> dict[str, Any]:
+    """Audit one STEP file; a JSON-ready dict (see the module notes).
+
+    ``isolate=True`` runs it in a reusable worker process with a time limit
+    (``timeout`` seconds): a file that crashes or hangs gives status "error".
+    ``isolate=False`` runs it in this process (``read_step`` still keeps OCCT's
+    parser away from what its scan cannot clear).
+
+    Status: "error" (missing, unreadable or corrupted: see ``problems`` /
+    ``reason``), "fail" (a curve failed a verdict), "warn", "ok".
+    """
+    if isolate:
+        global _WORKER
+        from .audit_worker import AuditWorker
+
+        if _WORKER is None:
+            _WORKER = AuditWorker()
+        return dict(_WORKER.audit(str(path), timeout))
+    from splinecad.errors import StepFileError
+    from splinecad.step import read_step
+
     src = Path(path)
-    entry: dict[str, Any] = {"file": str(src), "status": "ok", "curves": [], "reason": ""}
     t0 = time.perf_counter()
+    entry: dict[str, Any] = {"file": str(src), "path": str(src.resolve()), "status": "ok",
+                             "reason": "", "problems": [], "curves": []}
     if not src.is_file():
         entry.update(status="error", reason="no such file" if not src.exists() else "not a file")
         return entry
     try:
-        from .runner import _quiet_stdout
-
-        with _quiet_stdout():
-            curves = occt.read_step_curves(str(src))
-    except Exception as exc:  # any reader failure is this file's finding
-        entry.update(status="error", reason=f"{type(exc).__name__}: {exc}")
+        res = read_step(src, errors="collect", periodic=False)
+    except StepFileError as exc:
+        entry.update(status="error", reason=str(exc))
         return entry
-    for i, curve in enumerate(curves):
-        try:
-            entry["curves"].append(audit_curve(curve, f"{src.name}#{i}", i))
-        except Exception as exc:
-            entry["curves"].append({"index": i, "status": "error",
-                                    "warnings": [f"{type(exc).__name__}: {exc}"]})
-    if any(c["status"] != "ok" for c in entry["curves"]):
+    entry["problems"] = [{"entity": p.entity, "kind": p.kind, "reason": p.reason,
+                          "line": p.line} for p in res.problems]
+    entry["isolated_reader"] = res.isolated
+    groups: dict[Any, list[Any]] = {}
+    for j, rec in enumerate(res.curves):
+        groups.setdefault(rec.entity if rec.entity is not None else ("edge", j), []).append(rec)
+    entry["curves"] = [_curve_entry(i, recs) for i, recs in enumerate(groups.values())]
+    if res.problems:
+        entry["status"] = "error"
+        entry["reason"] = f"{len(res.problems)} problem(s) in the file: {res.problems[0]}"
+    elif any(c["status"] == "fail" for c in entry["curves"]):
         entry["status"] = "fail"
+    elif any(c["status"] == "warn" for c in entry["curves"]):
+        entry["status"] = "warn"
     entry["seconds"] = round(time.perf_counter() - t0, 3)
     return entry
 
 
-def _row(entry: dict[str, Any]) -> list[str]:
-    name = Path(entry["file"]).name
-    if entry["status"] == "error":
-        return [name, "-", "-", "-", "-", "-", "-", f"ERROR: {entry['reason']}"]
-    curves = entry["curves"]
-    ok = [c for c in curves if "degree" in c]
-    degrees = sorted({c["degree"] for c in ok})
-    forms: dict[str, int] = {}
-    for c in ok:
-        forms[c["form"]] = forms.get(c["form"], 0) + 1
-    worst = max((c["worst_agreement"] for c in ok if c.get("worst_agreement") is not None),
-                default=None)
-    warn = sum(len(c.get("warnings", [])) for c in curves)
-    return [name, str(len(curves)),
-            ",".join(map(str, degrees)) or "-",
-            str(sum(c["rational"] for c in ok)),
-            " ".join(f"{k}:{v}" for k, v in sorted(forms.items())) or "-",
-            "-" if worst is None else f"{worst:.1e}", str(warn),
-            "ok" if entry["status"] == "ok" else "FAIL"]
+def exit_code(entries: list[dict[str, Any]]) -> int:
+    """The bit flags of the module notes for a list of audited files."""
+    code = EXIT_OK
+    for e in entries:
+        if e["status"] == "error":
+            code |= EXIT_UNREADABLE
+        for c in e.get("curves", []):
+            if c.get("quality", {}).get("status") == "fail":
+                code |= EXIT_QUALITY
+            if c.get("kernel", {}).get("status") == "fail":
+                code |= EXIT_KERNEL
+    return code
 
 
-def format_table(entries: list[dict[str, Any]]) -> str:
-    head = ["file", "curves", "degrees", "rational", "forms", "vs OCCT", "warnings", "status"]
-    rows = [head] + [_row(e) for e in entries]
-    widths = [max(len(r[i]) for r in rows) for i in range(len(head) - 1)]
-    lines = []
-    for r in rows:
-        lines.append("  ".join(f"{c:<{w}}" for c, w in zip(r, widths)) + "  " + r[-1])
-    return "\n".join(lines)
+def audit_files(files: list[str], *, jobs: int = 1, timeout: float = TIMEOUT,
+                isolate: bool = True, progress: Any = None) -> list[dict[str, Any]]:
+    """Audit files on ``jobs`` worker processes (each file in isolation), in order."""
+    if not isolate:
+        out = []
+        for f in files:
+            out.append(audit_file(f, isolate=False))
+            if progress is not None:
+                progress.update(1)
+        return out
+    from .audit_worker import AuditWorker
+
+    results: list[dict[str, Any] | None] = [None] * len(files)
+    todo: queue.Queue[int] = queue.Queue()
+    for i in range(len(files)):
+        todo.put(i)
+    lock = threading.Lock()
+
+    def run() -> None:
+        worker = AuditWorker()
+        try:
+            while True:
+                try:
+                    i = todo.get_nowait()
+                except queue.Empty:
+                    return
+                results[i] = worker.audit(files[i], timeout)
+                if progress is not None:
+                    with lock:
+                        progress.update(1)
+        finally:
+            worker.close()
+
+    threads = [threading.Thread(target=run) for _ in range(max(1, min(jobs, len(files))))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    return [r for r in results if r is not None]
 
 
-def validate_files(files: list[str], *, report_dir: str | os.PathLike[str] = "validation-report",
-                   out: Any = None, progress: bool = True) -> int:
-    """Audit STEP files, print the table, write the report; exit code 0 when all are clean."""
+def validate_files(files: list[str], *, report_dir: str | os.PathLike[str] | None = None,
+                   out: Any = None, progress: bool = True, jobs: int | None = None,
+                   timeout: float = TIMEOUT, isolate: bool = True) -> int:
+    """Audit STEP files and folders, print the table and findings, write the report
+    (``report_dir``, default ``step-audit-report``); returns the exit code."""
     from . import report
+    from .audit_report import format_findings, format_table, write_html
     from .runner import _bar
 
     stream = out if out is not None else sys.stdout
-    folder = report.prepare_report_dir(report_dir)
-    entries = []
-    bar = _bar(len(files), progress)
+    folder = report.prepare_report_dir(REPORT_DIR if report_dir is None else report_dir)
+    paths = find_step_files(files)
+    n_jobs = jobs if jobs is not None else max(1, min(2, os.cpu_count() or 1))
+    t0 = time.perf_counter()
+    bar = _bar(len(paths), progress)
     try:
-        for f in files:
-            entries.append(audit_file(f))
-            bar.update(1)
+        entries = audit_files(paths, jobs=n_jobs, timeout=timeout, isolate=isolate,
+                              progress=bar)
     finally:
         bar.close()
     table = format_table(entries)
     print(table, file=stream)
-    for e in entries:
-        for c in e["curves"]:
-            for w in c.get("warnings", [])[:3]:
-                print(f"  {Path(e['file']).name} curve {c['index']}: {w}", file=stream)
-    bad = [e for e in entries if e["status"] != "ok"]
+    findings = format_findings(entries)
+    if findings:
+        print(findings, file=stream)
+    code = exit_code(entries)
     n_curves = sum(len(e["curves"]) for e in entries)
+    bad = [e for e in entries if e["status"] in ("error", "fail")]
     headline = (f"{len(entries)} file(s), {n_curves} B-spline curve(s): {len(bad)} file(s) with"
-                " errors or failures")
+                f" errors or failures; exit code {code}")
     print(headline, file=stream)
-    payload = {"schema": report.SCHEMA_VERSION, "kind": "audit", "tolerance": TOL,
-               "passed": not bad, "headline": headline, "files": entries}
+    payload = {"schema": report.SCHEMA_VERSION, "kind": "audit", "passed": code == 0,
+               "exit_code": code, "headline": headline, "files": entries,
+               "seconds": round(time.perf_counter() - t0, 3),
+               "exit_codes": {"0": "clean", "1": "unreadable or corrupted file",
+                              "4": "file-quality failure", "8": "kernel failure"}}
     report.write_json(folder, payload)
-    _write_audit_html(folder, payload, table)
+    write_html(folder, payload, table)
     print(f"report: {folder / 'report.html'}", file=stream)
-    return 0 if not bad else 1
-
-
-def _write_audit_html(folder: Path, payload: dict[str, Any], table: str) -> None:
-    import html
-
-    from splinecad.errors import ReportError
-
-    esc = html.escape
-    parts = ["<!doctype html><html><head><meta charset='utf-8'><title>splinecad STEP audit"
-             "</title></head><body style='font-family:sans-serif'>",
-             f"<h1>STEP audit: {'clean' if payload['passed'] else 'problems found'}</h1>",
-             f"<p>{esc(payload['headline'])}</p><pre>{esc(table)}</pre>"]
-    for e in payload["files"]:
-        parts.append(f"<h2>{esc(e['file'])}</h2>")
-        if e["status"] == "error":
-            parts.append(f"<p>ERROR: {esc(e['reason'])}</p>")
-            continue
-        parts.append("<table border=1 cellspacing=0 cellpadding=3><tr><th>#</th><th>degree"
-                     "</th><th>poles</th><th>form</th><th>rational</th><th>knots x mult</th>"
-                     "<th>measured continuity</th><th>vs OCCT</th><th>warnings</th></tr>")
-        for c in e["curves"]:
-            if "degree" not in c:
-                parts.append(f"<tr><td>{c['index']}</td><td colspan=8>"
-                             f"{esc('; '.join(c['warnings']))}</td></tr>")
-                continue
-            km = ", ".join(f"{k:.6g}x{m}" for k, m in zip(c["knots"], c["multiplicities"]))
-            cont = ", ".join(f"C{x['measured']}" for x in c["continuity"]) or "-"
-            wa = c.get("worst_agreement")
-            parts.append(f"<tr><td>{c['index']}</td><td>{c['degree']}</td><td>{c['poles']}"
-                         f"</td><td>{c['form']}</td><td>{c['rational']}</td><td>{esc(km)}</td>"
-                         f"<td>{esc(cont)}</td><td>{'-' if wa is None else f'{wa:.1e}'}</td>"
-                         f"<td>{esc('; '.join(c['warnings']))}</td></tr>")
-        parts.append("</table>")
-    parts.append("</body></html>")
-    try:
-        (folder / "report.html").write_text("".join(parts))
-    except OSError as exc:
-        raise ReportError(f"cannot write {folder / 'report.html'}: {exc}") from None
+    return code

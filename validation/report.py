@@ -10,10 +10,12 @@ status (``pass``, ``fail``, ``error``, ``n/a``, ``skip``), ``occt_discrepancies`
 ``index``, ``description``, ``curve`` (degree, n_control, dim, rational, periodic, clamped,
 domain, size), ``seconds`` and ``checks`` (each ``check``, ``status``, ``measured``,
 ``tolerance``, ``quantity``, ``count``, ``detail``, ``occt_discrepancy``, ``occt_figure``,
-``extra``).  An audit (``"kind": "audit"``) holds ``files``: each ``file``, ``status``
-("ok", "fail" or "error"), ``reason`` and ``curves`` (degree, poles, knots,
-multiplicities, rational, form, domain, size, continuity per knot, agreement per check,
-worst_agreement, warnings, status).
+``extra``).  An audit (``"kind": "audit"``, see :mod:`validation.audit`) holds
+``exit_code`` and ``files``: each ``file``, ``path``, ``status`` ("ok", "warn", "fail"
+or "error"), ``reason``, ``problems`` (entity, kind, reason, line) and ``curves``
+(entity, label, edges with ranges and same_sense, solid, product, degree, poles, knots,
+multiplicities, rational, form, domain, size, ``quality`` and ``kernel`` verdicts,
+warnings, status).
 """
 
 from __future__ import annotations
