@@ -1,8 +1,9 @@
 """Run every benchmark under benchmarks/ (each bench_*.py module's ``main()``).
 
 ``python benchmarks/run.py [name ...]`` runs all, or only those whose file name
-contains one of the given words.  Timings are medians in one process, side by
-side with the peers, printed as ratios; nothing here asserts a time.
+contains one of the given words (e.g. ``step`` for bench_step.py: STEP reading and the
+STEP audit against file size and curve count).  Timings are medians in one process,
+side by side with the peers, printed as ratios; nothing here asserts a time.
 """
 
 from __future__ import annotations

@@ -46,6 +46,7 @@ def _entities(path: Path) -> dict[int, int]:
 def test_kink_is_a_warning_naming_the_entity(tmp_path: Path) -> None:
     path = step.write_step([_kinked(30.0), SMOOTH], tmp_path / "k.step")
     entry = audit.audit_file(path, isolate=False)
+    json.dumps(entry, allow_nan=False)  # JSON-ready as it is
     assert entry["status"] == "warn" and entry["problems"] == []
     by_entity = {c["entity"]: c for c in entry["curves"]}
     kinked = by_entity[_entities(path)[2]]

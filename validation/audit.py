@@ -24,6 +24,7 @@ file crashes it) with a time limit, so one bad file never stops the others.
 
 from __future__ import annotations
 
+import math
 import os
 import queue
 import sys
@@ -81,7 +82,12 @@ def _curve_entry(i: int, recs: list[Any]) -> dict[str, Any]:
         "form": "periodic" if c.is_periodic else "clamped" if c.is_clamped else "unclamped",
         "domain": list(c.domain), "size": c.size}
     try:
-        q = file_quality(c, edges)
+        if rec.entity is None:  # e.g. a line OCCT's healing turned into a B-spline
+            q = {"status": "n/a", "errors": [], "warnings": [], "range": list(c.domain),
+                 "knot_continuity": [],
+                 "note": "made by OCCT's reader: no B-spline curve entity of the file"}
+        else:
+            q = file_quality(c, edges)
     except Exception as exc:  # a finding about this curve, the others go on
         q = {"status": "fail", "errors": [f"quality check failed: {type(exc).__name__}: {exc}"],
              "warnings": [], "range": list(c.domain), "knot_continuity": []}
@@ -147,7 +153,20 @@ def audit_file(path: str | os.PathLike[str], *, isolate: bool = True,
     elif any(c["status"] == "warn" for c in entry["curves"]):
         entry["status"] = "warn"
     entry["seconds"] = round(time.perf_counter() - t0, 3)
-    return entry
+    return dict(_jsonable(entry))
+
+
+def _jsonable(x: Any) -> Any:
+    """Plain JSON values: numpy scalars as Python ones, NaN and infinities as strings."""
+    if isinstance(x, dict):
+        return {k: _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if hasattr(x, "item") and not isinstance(x, (str, bytes)):
+        x = x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return str(x)
+    return x
 
 
 def exit_code(entries: list[dict[str, Any]]) -> int:

@@ -40,7 +40,7 @@ def _row(e: dict[str, Any], names: dict[str, str]) -> list[str]:
     curves = e["curves"]
     if e["status"] == "error" and not curves:
         return [name, "-", "-", "-", "-", "-", str(len(e.get("problems", []))), "ERROR"]
-    q = sum(c["quality"]["status"] != "ok" for c in curves)
+    q = sum(c["quality"]["status"] in ("warn", "fail") for c in curves)
     qf = sum(c["quality"]["status"] == "fail" for c in curves)
     kf = sum(c["kernel"]["status"] == "fail" for c in curves)
     ko = sum(c["kernel"]["status"] == "occt" for c in curves)
