@@ -107,8 +107,9 @@ def build_parser() -> argparse.ArgumentParser:
         "validate", help="cross-check splinecad against OpenCASCADE, or audit STEP files",
         description="Run the validation battery (no FILE) or audit STEP files. Exit code 0:"
                     " everything passed; 1: a check failed; 2: usage error, OpenCASCADE"
-                    " missing or report folder not writable; 130: interrupted. STEP audit: bit flags"
-                    " that add up: 1 unreadable or corrupted file, 4 file-quality failure,"
+                    " missing or report folder not writable; 130: interrupted. STEP audit:"
+                    " bit flags that add up: 1 unreadable or corrupted file, 4 file-quality"
+                    " failure,"
                     " 8 kernel failure (warnings never fail).")
     add_validate_arguments(val)
     return parser
