@@ -610,6 +610,8 @@ def repaired_text(model: StepModel, bad: dict[int, str]) -> tuple[str, set[int]]
     entity does not stop OCCT's transfer of the rest; and the ids so handled.  The reader
     drops the edges on such a placeholder.  The entities keep their order (the new points
     go at the end of the DATA section)."""
+    if not bad and not model.broken:
+        return model.text, set()
     refs = model.referrers()
     drop = {eid for eid in model.broken if eid not in bad
             and all(r in bad for r in refs.get(eid, []))}

@@ -2,9 +2,9 @@
 
 **Kernel agreement** -- splinecad's D0..D3 against OCCT's at random parameters
 and at every knot (both limits).  Each order is compared with the sum of the two
-kernels' rounding bounds (:func:`validation.audit_tolerance.derivative_bounds`:
-from the span's differenced control points, not the curve's size).  Where they
-differ by more, exact rational arithmetic at the worst parameters decides: a
+kernels' rounding bounds (:func:`validation.tolerance.derivative_bounds`: from the
+span's differenced control points, not the curve's size).  Where they differ by
+more, 60-digit arithmetic (mpmath) at the worst parameters decides: a
 *kernel failure* is splinecad outside its own bound of the exact value; OCCT
 outside its bound is an *OCCT discrepancy* (reported, not a failure).  scipy's
 ``BSpline`` is a third, independent column (informational).
@@ -21,7 +21,7 @@ weight ratios.  Every figure is printed in full precision.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -29,11 +29,14 @@ from splinecad import BSplineCurve
 from splinecad import knots as _knots
 
 from . import occt
-from .audit_tolerance import derivative_bounds
 from .checks.evaluation import scipy_derivatives
-from .checks.exact import exact_derivatives
+from .tolerance import derivative_bounds, exact_derivatives
+
+#: Digits of the mpmath referee (exact enough for every double the curves hold).
+EXACT_DPS = 60
 
 ORDERS = 3
+Side = Literal["right", "left"]
 #: Knots closer than this fraction of the domain are nearly coincident.
 NEAR_KNOT = 1e-8
 #: OCCT's Precision::Confusion(): shorter spans and closer points are "tiny".
@@ -54,7 +57,7 @@ class _Ctx:
 
 
 def _parameters(curve: BSplineCurve, rng: np.random.Generator
-                ) -> list[tuple[np.ndarray, str]]:
+                ) -> list[tuple[np.ndarray, Side]]:
     a, b = curve.domain
     d, _ = _knots.multiplicities(curve.knots)
     d = d[(d >= a) & (d <= b)]
@@ -79,7 +82,7 @@ def kernel_agreement(curve: BSplineCurve, seed: int = 0) -> dict[str, Any]:
     ctx = _Ctx(_open(curve))
     handle = None if reason is not None else occt.to_occ(curve)
     worst_occ = worst_sci = 0.0
-    worst_pts: list[tuple[float, str, float]] = []
+    worst_pts: list[tuple[float, Side, float]] = []
     per_order = np.zeros(ORDERS + 1)
     for u, side in groups:
         if u.size == 0:
@@ -112,7 +115,7 @@ def kernel_agreement(curve: BSplineCurve, seed: int = 0) -> dict[str, Any]:
     e_mine = e_occ = 0.0
     for u0, side, _ in worst_pts[:3]:
         uu = np.array([u0])
-        exact = exact_derivatives(ctx.curve, u0, ORDERS, side)
+        exact = exact_derivatives(ctx.curve, u0, ORDERS, side, dps=EXACT_DPS)
         bound = derivative_bounds(ctx.curve, uu, ORDERS, side)[0] + 1e-300
         mine = curve.derivatives(uu, ORDERS, side=side)[0]  # type: ignore[arg-type]
         ref = occt.derivatives(handle, uu, side=side)[0, :, : curve.dim]
