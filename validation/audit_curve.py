@@ -4,7 +4,8 @@
 and at every knot (both limits).  Each order is compared with the sum of the two
 kernels' rounding bounds (:func:`validation.tolerance.derivative_bounds`: from the
 span's differenced control points, not the curve's size).  Where they differ by
-more, 60-digit arithmetic (mpmath) at the worst parameters decides: a
+more, exact rational arithmetic at the worst parameters decides (the mpmath path of
+``exact_derivatives`` fails on zero knot gaps of rational curves): a
 *kernel failure* is splinecad outside its own bound of the exact value; OCCT
 outside its bound is an *OCCT discrepancy* (reported, not a failure).  scipy's
 ``BSpline`` is a third, independent column (informational).
@@ -31,9 +32,6 @@ from splinecad import knots as _knots
 from . import occt
 from .checks.evaluation import scipy_derivatives
 from .tolerance import derivative_bounds, exact_derivatives
-
-#: Digits of the mpmath referee (exact enough for every double the curves hold).
-EXACT_DPS = 60
 
 ORDERS = 3
 Side = Literal["right", "left"]
@@ -115,7 +113,7 @@ def kernel_agreement(curve: BSplineCurve, seed: int = 0) -> dict[str, Any]:
     e_mine = e_occ = 0.0
     for u0, side, _ in worst_pts[:3]:
         uu = np.array([u0])
-        exact = exact_derivatives(ctx.curve, u0, ORDERS, side, dps=EXACT_DPS)
+        exact = exact_derivatives(ctx.curve, u0, ORDERS, side)  # exact rationals
         bound = derivative_bounds(ctx.curve, uu, ORDERS, side)[0] + 1e-300
         mine = curve.derivatives(uu, ORDERS, side=side)[0]  # type: ignore[arg-type]
         ref = occt.derivatives(handle, uu, side=side)[0, :, : curve.dim]
