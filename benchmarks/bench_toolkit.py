@@ -15,6 +15,8 @@ Rows, each timed in one process (medians, never asserted):
    times, and how often OCCT's nearest point is farther than splinecad's.
 5. A circle: splinecad's ``conics.circle`` against ``GC_MakeCircle`` +
    ``GeomConvert::CurveToBSplineCurve`` (construction time, pole difference).
+6. ``interpolate_curve`` of degree 5 through 10,000 points against scipy's
+   ``make_interp_spline(k=5)`` given the same knots.
 """
 
 from __future__ import annotations
@@ -139,9 +141,29 @@ def conic_rows() -> list[Row]:
              f"{t_occ / t_mine:.2f}")]
 
 
+def interpolation_rows() -> list[Row]:
+    from scipy.interpolate import make_interp_spline
+
+    from splinecad import interpolate_curve
+
+    rng = np.random.default_rng(3)
+    pts = np.cumsum(rng.uniform(0.1, 1.0, (10_000, 3)), axis=0)
+    c = interpolate_curve(pts, degree=5)
+    u = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    t_mine = median_time(lambda: interpolate_curve(pts, degree=5), 3)
+    t_scipy = median_time(lambda: make_interp_spline(u, pts, k=5, t=c.knots), 3)
+    diff = float(np.abs(make_interp_spline(u, pts, k=5, t=c.knots).c - c.control_points).max()
+                 / np.abs(pts).max())
+    return [("splinecad interpolate_curve degree 5, 1e4 points (knots by averaging)", t_mine,
+             "1"),
+            (f"scipy make_interp_spline(k=5) on the same knots (poles differ {diff:.1e})",
+             t_scipy, f"{t_scipy / t_mine:.2f}")]
+
+
 def main() -> None:
     print(f"{'':88s} {'seconds':>10s}  ratio to splinecad")
-    for section in (length_rows, parameter_rows, curvature_rows, closest_rows, conic_rows):
+    for section in (length_rows, parameter_rows, curvature_rows, closest_rows, conic_rows,
+                    interpolation_rows):
         for label, t, ratio in section():
             ts = "" if t != t else f"{t:10.4f}"
             print(f"{label:88s} {ts:>10s}  {ratio}")
