@@ -142,3 +142,13 @@ def bezier_pieces(ctrl: FloatArray, knots: FloatArray, p: int) -> tuple[FloatArr
         joined = np.flatnonzero(mult <= p)
         out[joined + 1, 0] = out[joined, p]
     return out, breaks
+
+
+def bezier_control_points(ctrl: FloatArray, knots: FloatArray, p: int,
+                          ) -> tuple[list[FloatArray], FloatArray]:
+    """Bezier control points of every non-empty span of a *clamped* curve, as a list.
+
+    The list form of :func:`bezier_pieces`: the (p + 1, dim) arrays and the breakpoints.
+    """
+    pieces, breaks = bezier_pieces(ctrl, knots, p)
+    return list(pieces), breaks

@@ -15,10 +15,11 @@ domain, size), ``seconds`` and ``checks`` (each ``check``, ``status``, ``measure
 the standalone OCP reproducer written next to results.json, ``snippet_source``);
 ``without_occt`` and ``picture_problems``.  The folder is written in a staging folder
 and renamed into place at the end (:func:`staging_dir`, :func:`publish`).  An audit
-(``"kind": "audit"``) holds ``files``: each ``file``, ``status`` ("ok", "fail" or
-"error"), ``reason`` and ``curves`` (degree, poles, knots, multiplicities, rational,
-form, domain, size, continuity per knot, agreement per check, worst_agreement, warnings,
-status).
+(``"kind": "audit"``, see :mod:`validation.audit`) holds ``exit_code`` and ``files``:
+each ``file``, ``path``, ``status`` ("ok", "warn", "fail" or "error"), ``reason``,
+``problems`` (entity, kind, reason, line) and ``curves`` (entity, label, edges with
+ranges and same_sense, solid, product, degree, poles, knots, multiplicities, rational,
+form, domain, size, ``quality`` and ``kernel`` verdicts, warnings, status).
 """
 
 from __future__ import annotations
