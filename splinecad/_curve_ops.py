@@ -152,6 +152,41 @@ class CurveOperations:
             n += 1
         return self._closed_from_hom(hom, tau, p)
 
+    def remove_knot(self, u: float, times: int = 1, *, tol: float | None = None) -> BSplineCurve:
+        """Remove the knot ``u`` ``times`` times (Tiller's algorithm, The NURBS Book A5.8).
+
+        Parameters
+        ----------
+        u : float
+            An interior knot (or a closed curve's seam; removing every copy of
+            the seam moves the period's start to the next knot).
+        times : int
+            How many copies to remove.
+        tol : float, optional
+            The largest deviation allowed, relative to the curve's size
+            (default :data:`splinecad._removal.DEFAULT_TOL` = 1e-12), plus the
+            rounding the coordinates carry (see :mod:`splinecad._removal`).
+            Rational curves are tested in homogeneous form with The NURBS
+            Book's weighted tolerance.
+
+        Raises
+        ------
+        splinecad.errors.KnotRemovalError
+            When the knot cannot be removed ``times`` times within ``tol``;
+            its ``deviation`` attribute holds the relative deviation of the
+            first removal that fails.
+
+        Examples
+        --------
+        >>> from splinecad import BSplineCurve, knots
+        >>> c = BSplineCurve([[0, 0], [1, 1], [2, 0]], knots.clamped_uniform(3, 2), 2)
+        >>> c.insert_knot(0.5).remove_knot(0.5).knots
+        array([0., 0., 0., 1., 1., 1.])
+        """
+        from ._removal import remove_knot
+
+        return remove_knot(self._self(), u, times, tol)
+
     def refine(self, new_knots: ArrayLike) -> BSplineCurve:
         """Insert every value of ``new_knots`` (repeats insert repeatedly).
 

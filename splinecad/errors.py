@@ -23,6 +23,7 @@ __all__ = [
     "InputTypeError",
     "NonFiniteError",
     "KnotVectorError",
+    "KnotRemovalError",
     "DegreeError",
     "DimensionError",
     "ControlPointsError",
@@ -55,6 +56,27 @@ class NonFiniteError(SplineError):
 
 class KnotVectorError(SplineError):
     """A knot vector is malformed: decreasing, wrong length, impossible multiplicity."""
+
+
+class KnotRemovalError(SplineError):
+    """A knot cannot be removed (as many times as asked) within the tolerance.
+
+    ``deviation`` is how far the first removal that failed would move the
+    curve, relative to its size (``inf`` when the multiplicity is too low);
+    ``removed`` is how many removals would succeed.
+    """
+
+    def __init__(self, message: str, *, deviation: float, removed: int = 0) -> None:
+        super().__init__(message)
+        self.deviation = float(deviation)
+        self.removed = int(removed)
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (_knot_removal_error, (str(self), self.deviation, self.removed))
+
+
+def _knot_removal_error(message: str, deviation: float, removed: int) -> KnotRemovalError:
+    return KnotRemovalError(message, deviation=deviation, removed=removed)
 
 
 class DegreeError(SplineError):

@@ -70,12 +70,13 @@ __all__ = [
     "from_occ",
     "to_edge",
     "bspline_edges",
-    "occ_derivatives",
-    "occ_continuity",
-    "occ_is_cn",
-    "occ_insert_knot",
-    "occ_increase_degree",
-    "occ_interpolate",
+    "occ_derivatives",  # noqa: F822 (lazy, see __getattr__)
+    "occ_continuity",  # noqa: F822 (lazy, see __getattr__)
+    "occ_is_cn",  # noqa: F822 (lazy, see __getattr__)
+    "occ_insert_knot",  # noqa: F822 (lazy, see __getattr__)
+    "occ_increase_degree",  # noqa: F822 (lazy, see __getattr__)
+    "occ_interpolate",  # noqa: F822 (lazy, see __getattr__)
+    "occ_remove_knot",  # noqa: F822 (lazy, see __getattr__)
 ]
 
 FloatArray = NDArray[np.float64]
@@ -541,12 +542,16 @@ def to_edge(curve: BSplineCurve, first: float | None = None,
     return maker.Edge()
 
 
-# OCCT's reference operations live in occ_ops; re-exported here for compatibility.
-from .occ_ops import (  # noqa: E402
-    occ_continuity,
-    occ_derivatives,
-    occ_increase_degree,
-    occ_insert_knot,
-    occ_interpolate,
-    occ_is_cn,
-)
+# OCCT's reference operations live in occ_ops; re-exported here for compatibility, on
+# first access (occ_ops imports this module, so importing it here would be circular when
+# occ_ops is imported first).
+_OPS = frozenset({"occ_continuity", "occ_derivatives", "occ_increase_degree", "occ_insert_knot",
+                  "occ_interpolate", "occ_is_cn", "occ_remove_knot"})
+
+
+def __getattr__(name: str) -> Any:
+    if name in _OPS:
+        from . import occ_ops
+
+        return getattr(occ_ops, name)
+    raise AttributeError(f"module 'splinecad.occ' has no attribute {name!r}")

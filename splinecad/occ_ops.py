@@ -48,6 +48,7 @@ __all__ = [
     "occ_continuity",
     "occ_is_cn",
     "occ_insert_knot",
+    "occ_remove_knot",
     "occ_increase_degree",
     "occ_interpolate",
 ]
@@ -240,6 +241,80 @@ def occ_insert_knot(curve: Any, u: float, times: int = 1) -> BSplineCurve:
     _construction(lambda: work.InsertKnot(x, m, 0.0, True), "knot insertion")
     return _checked_same(twin, _from_geom(work, twin.dim if isinstance(curve, BSplineCurve)
                                           else None), "InsertKnot")
+
+
+def occ_remove_knot(curve: Any, u: float, times: int = 1, *,
+                    tolerance: float) -> BSplineCurve | None:
+    """Remove a knot with OCCT's ``RemoveKnot(index, M, tolerance)``; None when OCCT refuses.
+
+    The multiplicity of the knot ``u`` goes down by ``times`` (to ``M``).
+    OCCT's ``tolerance`` is absolute and compared with each coordinate of its
+    homogeneous poles ``(w x, w y, w z, w)`` at every pole the reverse de Boor
+    scheme solves twice (``BSplCLib::AntiBoorScheme``); splinecad's
+    :meth:`~splinecad.BSplineCurve.remove_knot` compares the Euclidean distance
+    at the meeting pole (The NURBS Book A5.8), so the two agree except where the
+    deviation lies within a small factor of the tolerance.
+
+    Raises
+    ------
+    DomainError
+        When ``u`` is not an interior knot (or a closed curve's seam).
+    OCCTLimitError
+        When ``times`` exceeds the multiplicity.
+    OCCTError
+        When OCCT reports success but its result is not a curve within
+        ``tolerance`` of the input.
+
+    Examples
+    --------
+    >>> from splinecad import BSplineCurve
+    >>> c = BSplineCurve([[0, 0], [1, 1], [2, 0]], [0, 0, 0, 1, 1, 1], 2).insert_knot(0.5)
+    >>> occ_remove_knot(c, 0.5, tolerance=1e-9).knots.tolist()
+    [0.0, 0.0, 0.0, 1.0, 1.0, 1.0]
+    >>> occ_remove_knot(c.insert_knot(0.25).transformed([[1, 0], [0, 2]]), 0.25,
+    ...                 tolerance=1e-9) is not None
+    True
+    """
+    import math
+
+    geom, twin = _as_geom(curve)
+    x = float(as_float_array(u, "u", ndim=0))
+    m = as_count(times, "times", minimum=0)
+    tol = float(as_float_array(tolerance, "tolerance", ndim=0))
+    if not (math.isfinite(tol) and tol >= 0):
+        raise SplineError(f"tolerance must be a finite number >= 0, got {fmt(tol)}")
+    knots = np.array([geom.Knot(i) for i in range(1, geom.NbKnots() + 1)])
+    mults = np.array([geom.Multiplicity(i) for i in range(1, geom.NbKnots() + 1)])
+    hit = np.flatnonzero(knots == x)
+    periodic = bool(geom.IsPeriodic())
+    if periodic and hit.size and hit[0] == knots.size - 1:
+        hit = np.array([0])
+    end = bool(hit.size) and hit[0] in (0, knots.size - 1)
+    if not hit.size or (end and not periodic):
+        a, b = twin.domain
+        raise DomainError(
+            f"u = {fmt(x)} is not an interior knot of the curve (domain [{fmt(a)}, {fmt(b)}])"
+        )
+    have = int(mults[hit[0]])
+    if m > have:
+        raise OCCTLimitError(f"u = {fmt(x)} has multiplicity {have}; cannot remove it {m} times")
+    if m == 0:
+        return twin if isinstance(curve, BSplineCurve) else _from_geom(geom, None)
+    work = geom.Copy() if not isinstance(curve, BSplineCurve) else geom
+    index = int(hit[0]) + 1
+    ok = _construction(lambda: work.RemoveKnot(index, have - m, tol), "knot removal")
+    if not ok:
+        return None
+    after = _from_geom(work, twin.dim if isinstance(curve, BSplineCurve) else None)
+    a, b = twin.domain
+    t = np.linspace(a, b, 33)
+    with np.errstate(all="ignore"):
+        dev = float(np.abs(twin(t) - after(t)[..., : twin.dim]).max())
+    if not dev <= 1e3 * tol + 1e-9 * max(twin.size, 1e-300):
+        raise OCCTError(
+            f"OpenCASCADE's RemoveKnot moved the curve by {fmt(dev)} (tolerance {fmt(tol)})"
+        )
+    return after
 
 
 def occ_increase_degree(curve: Any, degree: int) -> BSplineCurve:
