@@ -21,10 +21,19 @@ distance scaled back, ``distance (1 + max |P|) / w_min``: a bound of how far
 the removal moves the curve, relative to its size (for a non-rational curve
 simply the distance).
 
-``d`` is ``tol`` (relative to the curve's size) plus the rounding floor of the
-data, :data:`DATA_ULPS` units of roundoff of the largest absolute coordinate
-(over ``L``): a curve stored a million sizes from the origin holds its
-control points only to ulps of 1e6, and no finer continuity is decidable.
+The test is strict: each step's deviation, computed in float64 on the
+centred points, against ``tol``.  So the verdict flips where the deviation
+crosses ``tol``, it is exactly the same for a curve moved, scaled or
+reparametrised by factors that keep its data exact (powers of two), and it
+agrees with OpenCASCADE's ``RemoveKnot`` (which tests the same reverse de Boor
+scheme).  The deviation is that of the double data: a knot inserted by float
+arithmetic carries the insertion's rounding, about ``u max |P|`` (relative
+to the size: ulps of how far the curve lies from the origin), which the
+extrapolations ``(P_i - (1 - alpha) T) / alpha`` amplify by up to ``1 /
+alpha`` per step.  Next to a much shorter span, at degree 10 close to a
+span's end, or a million sizes from the origin, that can exceed 1e-12 of the
+size; such a knot is then, correctly for its data, not removable at that
+``tol`` (``deviation`` says by how much).
 
 A closed curve is handled on a window of its periodically extended
 (bi-infinite) knots and control points around the knot.
@@ -60,10 +69,6 @@ FloatArray = NDArray[np.float64]
 #: Default tolerance of knot removal, relative to the curve's size.
 DEFAULT_TOL = 1e-12
 
-#: Rounding floor of the data: this many units of roundoff of the largest absolute
-#: coordinate are added to the allowed deviation (the precision the coordinates hold).
-DATA_ULPS = 64
-
 _U = float(np.finfo(float).eps) / 2
 
 
@@ -73,7 +78,7 @@ class Removal:
 
     ``deviations[k]`` is the relative deviation (see the module docstring) of
     removal step k; when ``removed < len(deviations)`` the last entry is the
-    step that failed.  ``allowed`` is the deviation each step may reach.
+    step that failed.  ``allowed`` is what each step may reach (``tol``).
     """
 
     removed: int
@@ -96,39 +101,65 @@ def check_tol(tol: float | None) -> float:
     return t
 
 
-def _measure(curve: BSplineCurve, length: float) -> tuple[Callable[[FloatArray], float],
-                                                           float]:
-    """The deviation of a difference of homogeneous points, relative to the curve's size,
-    and the data's rounding floor (see the module docstring)."""
+def _centred(curve: BSplineCurve, idx: NDArray[np.intp] | None) -> FloatArray:
+    """Homogeneous control points ``(w (P - c), w)`` about the polygon's centre c."""
     whole = curve.periodic_control_points
     center = 0.5 * (whole.min(axis=0) + whole.max(axis=0))
-    floor = DATA_ULPS * _U * float(np.abs(whole).max(initial=0.0)) / length
+    ctrl = whole if idx is None else whole[idx]
+    q = ctrl - center
+    w = curve.periodic_weights
+    if w is None:
+        return np.asarray(q, dtype=np.float64)
+    ww = (w if idx is None else w[idx])[:, None]
+    return np.hstack([q * ww, ww])
+
+
+def _uncentred(curve: BSplineCurve, hom: FloatArray) -> FloatArray:
+    """Back from :func:`_centred` to the curve's own homogeneous form ``(w P, w)``."""
+    whole = curve.periodic_control_points
+    center = 0.5 * (whole.min(axis=0) + whole.max(axis=0))
     if curve.weights is None:
-        return (lambda v: float(np.linalg.norm(v)) / length), floor
+        return np.asarray(hom + center, dtype=np.float64)
+    w = hom[:, -1:]
+    return np.hstack([hom[:, :-1] + center * w, w])
+
+
+def _measure(curve: BSplineCurve) -> Callable[[FloatArray], float]:
+    """The deviation of a mismatch of centred homogeneous points, relative to the size."""
+    size = curve.size
+    length = size if size > 0 and math.isfinite(size) else 1.0
+    if curve.weights is None:
+        return lambda v: float(np.linalg.norm(np.asarray(v, dtype=np.float64))) / length
+    whole = curve.periodic_control_points
+    center = 0.5 * (whole.min(axis=0) + whole.max(axis=0))
     wts = curve.periodic_weights
     assert wts is not None
+    # The NURBS Book's weighted tolerance in units of the size: a mismatch d of the
+    # homogeneous points moves the curve by at most d (1 + max |P - c|) / w_min
     spread = float(np.linalg.norm((whole - center) / length, axis=1).max(initial=0.0))
     factor = (1.0 + spread) / float(wts.min())
 
     def weighted(v: FloatArray) -> float:
-        # the difference in homogeneous coordinates about the centre, in units of the size
-        # (removal is linear: re-centring the points maps differences exactly like this)
-        pos = (v[:-1] - center * v[-1]) / length
-        return float(np.linalg.norm(np.append(pos, v[-1]))) * factor
+        x = np.asarray(v, dtype=np.float64)
+        return float(np.linalg.norm(np.append(x[:-1] / length, x[-1]))) * factor
 
-    return weighted, floor
+    return weighted
 
 
 def tiller(knots: FloatArray, hom: FloatArray, p: int, r: int, s: int, num: int,
-           allowed: float, measure: Callable[[FloatArray], float]
-           ) -> tuple[int, list[float], FloatArray, FloatArray]:
+           tol: float, measure: Callable[[FloatArray], float]
+           ) -> tuple[int, list[float], FloatArray, FloatArray, NDArray[np.bool_]]:
     """The NURBS Book A5.8 on open arrays: remove ``knots[r]`` (last copy, multiplicity s)
-    up to ``num`` times while each step's ``measure`` of the mismatch is <= ``allowed``.
+    up to ``num`` times while each step's mismatch ``measure`` is at most ``tol``.
 
-    Returns ``(removed, deviations, new_knots, new_points)``.
+    Works over any field numpy can hold (float64, or ``Fraction`` objects for an
+    exact referee).  Returns ``(removed, deviations, new_knots, new_points,
+    modified)``, ``modified`` marking the new points the algorithm computed
+    (the others are input points, unchanged).
     """
-    u = float(knots[r])
-    pw = np.array(hom, dtype=np.float64)
+    u = knots[r]
+    pw = np.array(hom)
+    changed = np.zeros(pw.shape[0], dtype=bool)
     uk = knots
     order = p + 1
     fout = (2 * r - s - p) // 2
@@ -139,7 +170,7 @@ def tiller(knots: FloatArray, hom: FloatArray, p: int, r: int, s: int, num: int,
     width = pw.shape[1]
     while t < num:
         off = first - 1
-        temp = np.zeros((2 * p + 2 * num + 3, width))
+        temp = np.zeros((2 * p + 2 * num + 3, width), dtype=pw.dtype)
         temp[0] = pw[off]
         temp[last + 1 - off] = pw[last + 1]
         i, j = first, last
@@ -147,8 +178,8 @@ def tiller(knots: FloatArray, hom: FloatArray, p: int, r: int, s: int, num: int,
         while j - i > t:
             alfi = (u - uk[i]) / (uk[i + order + t] - uk[i])
             alfj = (u - uk[j - t]) / (uk[j + order] - uk[j - t])
-            temp[ii] = (pw[i] - (1.0 - alfi) * temp[ii - 1]) / alfi
-            temp[jj] = (pw[j] - alfj * temp[jj + 1]) / (1.0 - alfj)
+            temp[ii] = (pw[i] - (1 - alfi) * temp[ii - 1]) / alfi
+            temp[jj] = (pw[j] - alfj * temp[jj + 1]) / (1 - alfj)
             i += 1
             ii += 1
             j -= 1
@@ -157,21 +188,22 @@ def tiller(knots: FloatArray, hom: FloatArray, p: int, r: int, s: int, num: int,
             dev = measure(temp[ii - 1] - temp[jj + 1])
         else:
             alfi = (u - uk[i]) / (uk[i + order + t] - uk[i])
-            dev = measure(pw[i] - (alfi * temp[ii + t + 1] + (1.0 - alfi) * temp[ii - 1]))
+            dev = measure(pw[i] - (alfi * temp[ii + t + 1] + (1 - alfi) * temp[ii - 1]))
         devs.append(dev)
-        if not dev <= allowed:
+        if not dev <= tol:
             break
         i, j = first, last
         while j - i > t:
             pw[i] = temp[i - off]
             pw[j] = temp[j - off]
+            changed[i] = changed[j] = True
             i += 1
             j -= 1
         first -= 1
         last += 1
         t += 1
     if t == 0:
-        return 0, devs, np.array(knots), pw
+        return 0, devs, np.array(knots), pw, changed
     new_knots = np.concatenate([knots[: r - t + 1], knots[r + 1:]])
     j = fout
     i = j
@@ -180,7 +212,8 @@ def tiller(knots: FloatArray, hom: FloatArray, p: int, r: int, s: int, num: int,
             i += 1
         else:
             j -= 1
-    return t, devs, new_knots, np.vstack([pw[:j], pw[i + 1:]])
+    return (t, devs, new_knots, np.vstack([pw[:j], pw[i + 1:]]),
+            np.concatenate([changed[:j], changed[i + 1:]]))
 
 
 def _periodic_window(curve: BSplineCurve, x: float
@@ -214,27 +247,35 @@ def _periodic_window(curve: BSplineCurve, x: float
     return kn, np.asarray(idx, dtype=np.intp), jlo, r, s, m0
 
 
-def _length(curve: BSplineCurve) -> float:
-    size = curve.size
-    return size if size > 0 and math.isfinite(size) else 1.0
+def removal_arrays(curve: BSplineCurve, x: float
+                   ) -> tuple[FloatArray, FloatArray, FloatArray, int, int]:
+    """(knots, centred homogeneous points, the curve's own homogeneous points, r, s) on
+    which A5.8 removes ``x`` (a window of a closed curve's extension)."""
+    if curve.is_periodic:
+        kn, idx, jlo, r, s, _ = _periodic_window(curve, x)
+        own = curve._hom[: curve.periodic_control_points.shape[0]][idx]
+        return kn, _centred(curve, idx), own, r - jlo, s
+    kn = np.asarray(curve.knots)
+    s = int(np.count_nonzero(kn == x))
+    return kn, _centred(curve, None), curve._hom, int(np.flatnonzero(kn == x)[-1]), s
 
 
 def removal(curve: BSplineCurve, x: float, num: int, tol: float) -> Removal:
     """Remove the knot ``x`` of ``curve`` up to ``num`` times within ``tol`` (no errors)."""
-    p = curve.degree
-    if curve.is_periodic:
-        kn, idx, jlo, r, s, _ = _periodic_window(curve, x)
-        hom = curve._hom[: curve.periodic_control_points.shape[0]][idx]
-        r_w = r - jlo
+    kn, hom, own, r, s = removal_arrays(curve, x)
+    allowed = tol
+    t, devs, new_k, new_h, changed = tiller(kn, hom, curve.degree, r, s, min(num, s), allowed,
+                                            _measure(curve))
+    # the points the removal did not touch stay bit for bit those of the curve
+    if t:
+        out = _uncentred(curve, new_h)
+        j_split = int(np.argmax(changed)) if changed.any() else new_h.shape[0]
+        for k in range(new_h.shape[0]):
+            if not changed[k]:
+                out[k] = own[k] if k < j_split else own[k + t]
     else:
-        kn = np.asarray(curve.knots)
-        hom = curve._hom
-        s = int(np.count_nonzero(kn == x))
-        r_w = int(np.flatnonzero(kn == x)[-1])
-    measure, floor = _measure(curve, _length(curve))
-    allowed = tol + floor
-    t, devs, new_k, new_h = tiller(kn, hom, p, r_w, s, min(num, s), allowed, measure)
-    return Removal(t, tuple(devs), allowed, new_k, new_h)
+        out = np.array(own)
+    return Removal(t, tuple(devs), allowed, new_k, out)
 
 
 def removable_count(curve: BSplineCurve, x: float, tol: float) -> tuple[int, int, Removal]:
@@ -296,8 +337,9 @@ def remove_knot(curve: BSplineCurve, u: float, times: int, tol: float | None) ->
         raise KnotRemovalError(
             f"knot u = {fmt(x)} (multiplicity {s}) can be removed only {res.removed} of"
             f" {times} time(s) within tol = {fmt(t)}: removal {res.removed + 1} would move"
-            f" the curve by up to {dev:.3e} of its size (allowed {res.allowed:.3e});"
-            " pass a larger tol to force it", deviation=dev, removed=res.removed)
+            f" the curve by up to {dev:.3e} of its size (allowed: tol); pass a larger tol"
+            " to force it",
+            deviation=dev, removed=res.removed)
     return _rebuild(curve, x, res, times)
 
 

@@ -5,20 +5,28 @@ continuous as functions of the parameter; G^k, continuous after some
 reparametrisation.  Here G1 means the unit tangent is continuous and G2 that
 the curvature vector is continuous as well (G^k is reported up to 2).
 
-Everything is measured from the left and right limits of the derivatives at
-the knot, computed from differenced control points (as the evaluation kernel
-does), each with a bound of its rounding error (a running error analysis,
-see ``_limits``: the arithmetic, and ``DATA_ULPS`` roundoffs in the control
-points themselves, which dominates far from the origin).  A jump in the k-th
-derivative counts when it exceeds ``tol`` times the k-th derivative's size
-near the knot -- the larger one-sided value and the largest k-th derivative
-control point of the two adjacent spans (for a rational curve, the terms of
-the Leibniz formula at the knot) -- plus the two rounding bounds.  At a knot
-of multiplicity m the result is never below the C^(p - m) that the
-multiplicity guarantees.  Every
-order up to the degree is compared (up to ``2 p + 1`` for rational curves);
-when all agree the two pieces are the same polynomial (rational) function
-and ``parametric`` is ``math.inf``.
+**C^k by knot removal.**  At a knot of multiplicity m a degree-p curve is
+C^(p - m) by construction, and it is C^(p - m + t) exactly when the knot can
+be removed t times (the two adjacent pieces are then pieces of one spline on
+fewer knots; t = m means one polynomial, ``C-inf``).  ``continuity_at``
+reports ``C^(p - m + t)`` with t the number of removals that succeed within
+``tol`` (relative to the curve's size; Tiller's algorithm, The NURBS Book
+A5.8, in homogeneous form for a rational curve -- see
+:mod:`splinecad._removal`, the same code as
+:meth:`BSplineCurve.remove_knot <splinecad.BSplineCurve.remove_knot>`).
+This is one definition for the API, the validation battery and the STEP
+audit, and it agrees with OpenCASCADE's ``Geom_BSplineCurve::RemoveKnot``.
+Unlike a comparison of derivative jumps it does not lose its way at high
+degree next to short spans, where D^k grows like 1/h^k and jumps cannot be
+told from rounding.  The jumps are still measured and reported as figures
+(``jumps``: the relative jump of each derivative order).
+
+**G1 and G2** compare the unit tangents (``tangent_jump``, the angle in
+radians, with tolerance ``angular_tol``) and the curvature vectors
+(``curvature_jump``, relative to the larger curvature, with tolerance
+``curvature_tol``); each test also allows the running bound of the rounding in
+the one-sided derivatives (see ``_limits``).  C^1 with a non-vanishing tangent
+implies G1, C^2 G2, and ``C-inf`` G2.
 
 Examples
 --------
@@ -40,17 +48,25 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from . import _removal
 from ._inputs import fmt
 from .bspline import BSplineCurve
 from .errors import DomainError, SplineError
 
 __all__ = ["Continuity", "KnotContinuity", "ContinuityReport", "continuity_at",
-           "join_continuity", "continuity_report", "DEFAULT_TOL"]
+           "join_continuity", "continuity_report", "DEFAULT_TOL", "ANGULAR_TOL",
+           "CURVATURE_TOL"]
 
 FloatArray = NDArray[np.float64]
 
-#: Default relative tolerance for comparing one-sided derivatives.
-DEFAULT_TOL = 1e-12
+#: Default tolerance of the knot removal that decides C^k, relative to the curve's size.
+DEFAULT_TOL = _removal.DEFAULT_TOL
+
+#: Default tolerance of G1: the angle between the unit tangents, in radians.
+ANGULAR_TOL = 1e-10
+
+#: Default tolerance of G2: the curvature vectors' distance relative to the larger curvature.
+CURVATURE_TOL = 1e-8
 
 #: Unit roundoff of float64 and the bound of an underflow in one operation.
 _U = float(np.finfo(float).eps) / 2
@@ -80,10 +96,17 @@ class Continuity:
     jumps : tuple of float
         Relative jump of derivative k, for k = 0, 1, ... (as compared with ``tol``).
     tangent_jump : float
-        Distance between the unit tangents (nan if a tangent vanishes).
+        Angle between the unit tangents in radians (nan if a tangent vanishes).
     curvature_jump : float
         Relative distance between the curvature vectors (nan if undefined).
     tol : float
+        The knot-removal tolerance (relative to the curve's size).
+    multiplicity : int
+        Multiplicity of the knot (0 between knots; for a join, of the joined curve's knot).
+    removable : int
+        How many copies of the knot can be removed within ``tol``.
+    deviation : float
+        Relative deviation of the first removal that fails (nan when all succeed).
     """
 
     parametric: int | float
@@ -92,6 +115,9 @@ class Continuity:
     tangent_jump: float
     curvature_jump: float
     tol: float
+    multiplicity: int = 0
+    removable: int = 0
+    deviation: float = math.nan
 
     def __str__(self) -> str:
         return f"{_c_name(self.parametric)} {_g_name(self.geometric)}"
@@ -119,10 +145,13 @@ def _as_bspline(curve: object, name: str) -> BSplineCurve:
     )
 
 
-def _check_tol(tol: float) -> float:
-    t = float(tol)
+def _check_tol(tol: float, name: str = "tol") -> float:
+    try:
+        t = float(tol)
+    except (TypeError, ValueError):
+        raise SplineError(f"{name} must be a number, got {tol!r}") from None
     if not (math.isfinite(t) and t > 0):
-        raise SplineError(f"tol must be a positive finite number, got {tol!r}")
+        raise SplineError(f"{name} must be a positive finite number, got {tol!r}")
     return t
 
 
@@ -291,37 +320,33 @@ def _curvature_vector(lim: _Limits) -> tuple[FloatArray, float, float]:
         return k, n2 / n1 / n1, bound
 
 
-def _compare(left: _Limits, right: _Limits, size: float, tol: float,
-             guaranteed: int = -1) -> Continuity:
+def _compare(left: _Limits, right: _Limits, size: float, parametric: int | float, tol: float,
+             angular_tol: float, curvature_tol: float
+             ) -> tuple[tuple[float, ...], int, float, float]:
+    """(jumps, geometric, tangent angle, curvature jump) from the one-sided limits."""
     dl, dr = left.d, right.d
     nl = _norm(dl, axis=1)
     nr = _norm(dr, axis=1)
     # derivative k's magnitude near the knot: the one-sided values and the bounds on both
-    # spans (position: the curve's size); a jump counts when it exceeds tol times that plus
-    # the bound of the rounding in the two one-sided values
+    # spans (position: the curve's size); the jump is relative to that plus the rounding
     base = np.maximum.reduce([nl, nr, left.scale, right.scale])
     base[0] = size
     floor = left.err + right.err
-    denom = base + floor / tol
+    denom = np.maximum(base, floor)
     denom[denom == 0] = 1.0
-    dist = _norm(dl - dr, axis=1)
-    jumps = dist / denom
-    # a jump that cannot be measured (nan) counts as one; below ``guaranteed`` (C^(p - m)
-    # at a knot of multiplicity m, which the multiplicity guarantees) nothing is measured
-    bad = np.flatnonzero(~(jumps <= tol))
-    parametric: int | float = math.inf if bad.size == 0 else int(bad[0]) - 1
-    if parametric < guaranteed:
-        parametric = guaranteed
+    jumps = _norm(dl - dr, axis=1) / denom
     tangent_jump = curvature_jump = math.nan
     geometric = -1
-    if jumps[0] <= tol:
+    if parametric >= 0:
         geometric = 0
+        # a derivative counts as zero within tol of its scale (plus its rounding)
         tl = _unit_tangent(left, base, True, tol)
         tr = _unit_tangent(right, base, False, tol)
         moving = bool(nl[1] > tol * base[1] + left.err[1] and nr[1] > tol * base[1] + right.err[1])
         if tl is not None and tr is not None:
-            tangent_jump = float(_norm(tl[0] - tr[0]))
-            if tangent_jump <= tol + tl[1] + tr[1]:
+            chord = float(_norm(tl[0] - tr[0]))
+            tangent_jump = 2.0 * math.asin(min(chord / 2.0, 1.0))
+            if tangent_jump <= angular_tol + tl[1] + tr[1]:
                 geometric = 1
                 if dl.shape[0] > 2 and moving:
                     kl, sl, el = _curvature_vector(left)
@@ -329,7 +354,7 @@ def _compare(left: _Limits, right: _Limits, size: float, tol: float,
                     kscale = max(float(_norm(kl)), float(_norm(kr)), sl, sr,
                                  1.0 / size if size > 0 else 0.0)
                     curvature_jump = float(_norm(kl - kr)) / kscale if kscale else 0.0
-                    if curvature_jump <= tol + (el + er) / (kscale or 1.0):
+                    if curvature_jump <= curvature_tol + (el + er) / (kscale or 1.0):
                         geometric = 2
         if tl is not None and moving and parametric >= 1:
             geometric = max(geometric, int(min(parametric, 2)))
@@ -337,16 +362,36 @@ def _compare(left: _Limits, right: _Limits, size: float, tol: float,
             # the same polynomial on both sides: the identity is the reparametrisation
             # (the seed's definition of G^k), also where the tangent vanishes
             geometric = 2
-    return Continuity(parametric, geometric, tuple(float(j) for j in jumps), tangent_jump,
-                      curvature_jump, tol)
+    return tuple(float(j) for j in jumps), geometric, tangent_jump, curvature_jump
+
+
+def _check_all(tol: float, angular_tol: float, curvature_tol: float) -> tuple[float, float,
+                                                                              float]:
+    return (_check_tol(tol), _check_tol(angular_tol, "angular_tol"),
+            _check_tol(curvature_tol, "curvature_tol"))
 
 
 def continuity_at(curve: BSplineCurve | _CurveLike, u: float, *,
-                  tol: float = DEFAULT_TOL) -> Continuity:
+                  tol: float = DEFAULT_TOL, angular_tol: float = ANGULAR_TOL,
+                  curvature_tol: float = CURVATURE_TOL) -> Continuity:
     """Measured C^k and G^k of ``curve`` at the interior parameter ``u``.
 
-    For a closed curve ``u`` wraps, and the domain start (or end) is the seam.
-    A parameter strictly inside a knot span gives ``C-inf``.
+    C^k comes from knot removal (see the module docstring): at a knot of
+    multiplicity m that can be removed t times within ``tol`` (relative to the
+    curve's size) the result is C^(p - m + t), ``C-inf`` when t = m.  For a
+    closed curve ``u`` wraps, and the domain start (or end) is the seam.  A
+    parameter strictly inside a knot span gives ``C-inf``.
+
+    Parameters
+    ----------
+    curve : BSplineCurve, BezierCurve or HermiteSegment
+    u : float
+    tol : float
+        Knot-removal tolerance, relative to the curve's size.
+    angular_tol : float
+        G1 tolerance: the angle between the unit tangents, in radians.
+    curvature_tol : float
+        G2 tolerance: distance of the curvature vectors relative to the larger one.
 
     Examples
     --------
@@ -354,38 +399,82 @@ def continuity_at(curve: BSplineCurve | _CurveLike, u: float, *,
     >>> from splinecad import BSplineCurve
     >>> c = BSplineCurve(np.eye(5, 2), [0, 0, 0, 0, 0.5, 1, 1, 1, 1], 3)
     >>> r = continuity_at(c, 0.5)
-    >>> r.parametric, r.geometric
-    (2, 2)
+    >>> r.parametric, r.geometric, r.removable
+    (2, 2, 0)
+    >>> continuity_at(c.insert_knot(0.25, 2), 0.25).parametric   # inserted: removable
+    inf
     """
     c = _as_bspline(curve, "curve")
-    tol = _check_tol(tol)
+    tol, angular_tol, curvature_tol = _check_all(tol, angular_tol, curvature_tol)
     x = float(u)
     if not math.isfinite(x):
         raise DomainError(f"u must be finite, got {x!r}")
     a, b = c.domain
     if c.is_periodic:
-        x = a + (x - a) % (b - a)
-        if x == b:
+        if not a <= x < b:
+            x = a + (x - a) % (b - a)
+        if x >= b:
             x = a
     elif not a < x < b:
         raise DomainError(
             f"continuity_at needs an interior parameter, a < u < b; u = {fmt(x)}, domain"
             f" [{fmt(a)}, {fmt(b)}] (use join_continuity for two curves)"
         )
+    p = c.degree
+    multiplicity = _removal._multiplicity(c, x)
+    removable, deviation = 0, math.nan
+    parametric: int | float = math.inf
+    if multiplicity:
+        res = _removal.removal(c, x, multiplicity, tol)
+        removable = res.removed
+        if removable < multiplicity:
+            parametric = p - multiplicity + removable
+            deviation = res.deviations[-1]
     orders = _orders(c)
     left = _limits(c, x if x != a else b, "left", orders)
     right = _limits(c, x, "right", orders)
-    multiplicity = int(np.count_nonzero(c.knots == x))
-    return _compare(left, right, c.size, tol, c.degree - multiplicity)
+    jumps, geometric, tj, cj = _compare(left, right, c.size, parametric, tol, angular_tol,
+                                        curvature_tol)
+    return Continuity(parametric, geometric, jumps, tj, cj, tol, multiplicity, removable,
+                      deviation)
+
+
+def _joined(ca: BSplineCurve, cb: BSplineCurve) -> tuple[BSplineCurve, float]:
+    """One open curve: ``ca`` then ``cb`` (shifted to start at ``ca``'s end), with a knot
+    of multiplicity degree + 1 at the join; both clamped, of one degree and kind."""
+    a = ca.clamped() if not ca.is_periodic else ca.clamped()
+    b = cb.clamped() if not cb.is_periodic else cb.clamped()
+    if a.degree < b.degree:
+        a = a.elevate_degree(b.degree - a.degree)
+    elif b.degree < a.degree:
+        b = b.elevate_degree(a.degree - b.degree)
+    p = a.degree
+    wa, wb = a.weights, b.weights
+    if wa is not None or wb is not None:
+        wa = np.ones(a.n_control) if wa is None else np.asarray(wa)
+        wb = np.ones(b.n_control) if wb is None else np.asarray(wb)
+        wb = wb * (wa[-1] / wb[0])  # the same curve b; its first weight matches a's last
+    t_join = a.domain[1]
+    kb = b.knots - b.domain[0] + t_join
+    kb[: p + 1] = t_join
+    knots = np.concatenate([a.knots, kb[p + 1:]])
+    knots = np.maximum.accumulate(knots)
+    ctrl = np.vstack([a.control_points, b.control_points])
+    w = None if wa is None or wb is None else np.concatenate([wa, wb])
+    return BSplineCurve._fast(ctrl, knots, p, w), t_join
 
 
 def join_continuity(a: BSplineCurve | _CurveLike, b: BSplineCurve | _CurveLike, *,
-                    tol: float = DEFAULT_TOL) -> Continuity:
+                    tol: float = DEFAULT_TOL, angular_tol: float = ANGULAR_TOL,
+                    curvature_tol: float = CURVATURE_TOL) -> Continuity:
     """Measured continuity of the end of ``a`` against the start of ``b``.
 
     Both are compared as functions of their own parameters (``a`` at its
     domain end, ``b`` at its domain start), so C^k depends on how each is
-    parametrised and G^k does not.
+    parametrised and G^k does not.  C^k is decided as in :func:`continuity_at`
+    on the curve that joins them (``b`` shifted in parameter to start where
+    ``a`` ends, the lower degree elevated), at its join knot of multiplicity
+    degree + 1: C^(t - 1) when t copies can be removed within ``tol``.
 
     Examples
     --------
@@ -398,13 +487,20 @@ def join_continuity(a: BSplineCurve | _CurveLike, b: BSplineCurve | _CurveLike, 
     """
     ca = _as_bspline(a, "a")
     cb = _as_bspline(b, "b")
-    tol = _check_tol(tol)
+    tol, angular_tol, curvature_tol = _check_all(tol, angular_tol, curvature_tol)
     if ca.dim != cb.dim:
         raise SplineError(f"a and b must have the same dim, got {ca.dim} and {cb.dim}")
+    joined, t_join = _joined(ca, cb)
+    m = joined.degree + 1
+    res = _removal.removal(joined, t_join, m, tol)
+    parametric: int | float = math.inf if res.removed == m else res.removed - 1
+    deviation = math.nan if res.removed == m else res.deviations[-1]
     orders = _orders(ca, cb)
     left = _limits(ca, ca.domain[1], "left", orders)
     right = _limits(cb, cb.domain[0], "right", orders)
-    return _compare(left, right, max(ca.size, cb.size), tol)
+    jumps, geometric, tj, cj = _compare(left, right, max(ca.size, cb.size), parametric, tol,
+                                        angular_tol, curvature_tol)
+    return Continuity(parametric, geometric, jumps, tj, cj, tol, m, res.removed, deviation)
 
 
 @dataclass(frozen=True)
@@ -469,7 +565,8 @@ class ContinuityReport:
 
 
 def continuity_report(curve: BSplineCurve | _CurveLike, *,
-                      tol: float = DEFAULT_TOL) -> ContinuityReport:
+                      tol: float = DEFAULT_TOL, angular_tol: float = ANGULAR_TOL,
+                      curvature_tol: float = CURVATURE_TOL) -> ContinuityReport:
     """Every interior knot with its multiplicity m, the expected C^(p - m), and
     the measured C^k and G^k (the seam, too, for a closed curve).
 
@@ -482,7 +579,8 @@ def continuity_report(curve: BSplineCurve | _CurveLike, *,
     [(1.0, 2, 1, 1)]
     """
     c = _as_bspline(curve, "curve")
-    tol = _check_tol(tol)
+    kw = dict(zip(("tol", "angular_tol", "curvature_tol"),
+                  _check_all(tol, angular_tol, curvature_tol)))
     p = c.degree
     a, b = c.domain
     entries = []
@@ -490,7 +588,7 @@ def continuity_report(curve: BSplineCurve | _CurveLike, *,
         tau = c.periodic_knots
         assert tau is not None
         m0 = int(np.count_nonzero(tau == tau[0]))
-        entries.append(KnotContinuity(a, m0, p - m0, continuity_at(c, a, tol=tol), seam=True))
+        entries.append(KnotContinuity(a, m0, p - m0, continuity_at(c, a, **kw), seam=True))
         inner = tau[(tau > tau[0]) & (tau < tau[-1])]
     else:
         k = c.knots
@@ -498,5 +596,5 @@ def continuity_report(curve: BSplineCurve | _CurveLike, *,
     values, counts = np.unique(inner, return_counts=True)
     for v, m in zip(values, counts):
         entries.append(KnotContinuity(float(v), int(m), p - int(m),
-                                      continuity_at(c, float(v), tol=tol)))
+                                      continuity_at(c, float(v), **kw)))
     return ContinuityReport(p, tuple(entries))

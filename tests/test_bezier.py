@@ -162,7 +162,12 @@ def test_built_joins_have_their_continuity(a, b, ratio):
     new_leg = g1.control_points[1] - g1.control_points[0]
     assert np.linalg.norm(new_leg) == pytest.approx(ratio * np.linalg.norm(leg), rel=1e-12)
     c1 = join(a, b, "C1")
-    assert classify_join(a, c1).parametric >= 1
+    got = classify_join(a, c1)
+    assert got.geometric >= 1
+    if not (a.is_rational or b.is_rational):
+        # C^k is that of the homogeneous form (knot removal); a rational piece whose
+        # weights vary is C1 in Cartesian coordinates only, so only G1 is promised
+        assert got.parametric >= 1
     np.testing.assert_allclose(c1.derivatives(c1.interval[0], 1)[1],
                                a.derivatives(a.interval[1], 1)[1], rtol=1e-10,
                                atol=1e-10 * _size(a))

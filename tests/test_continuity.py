@@ -87,7 +87,11 @@ def test_closed_curve_seam(seam):
     assert "(seam)" in str(report)
 
 
-def test_rational_circle_is_g2_but_not_c2():
+def test_rational_circle_is_g2_and_homogeneous_c0():
+    # C^k of a rational curve is that of its homogeneous form (knot removal, as OCCT's
+    # RemoveKnot and Continuity() have it): the standard circle's double knots cannot be
+    # removed, so C0 -- although its Cartesian first derivative happens to be continuous --
+    # and G2 from the tangents and curvature vectors
     s = 2**-0.5
     ctrl = [[1, 0], [1, 1], [0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1], [1, 0]]
     w = [1, s, 1, s, 1, s, 1, s, 1]
@@ -95,9 +99,10 @@ def test_rational_circle_is_g2_but_not_c2():
     circle = BSplineCurve(ctrl, knots, 2, weights=w)
     for u in (1.0, 2.0, 3.0):
         got = continuity_at(circle, u)
-        assert got.parametric == 1 and got.geometric == 2
+        assert got.parametric == 0 and got.geometric == 2
+        assert got.jumps[1] < 1e-15 and got.removable == 0 and got.deviation > 0.1
     report = circle.continuity_report()
-    assert report.parametric == 1 and report.geometric == 2
+    assert report.parametric == 0 and report.geometric == 2
     assert all(e.expected == 0 for e in report)
 
 
@@ -200,7 +205,13 @@ def test_inserted_knots_are_c_infinity(data, frac, times):
         return
     refined = curve.insert_knot(u, min(times, p))
     got = continuity_at(refined, u)
-    assert got.parametric == math.inf and got.geometric == 2, got.jumps
+    # removable up to the insertion's own rounding, ulps of the coordinates' magnitude,
+    # which removal amplifies by up to 1/alpha per step (degree 10, 5% into a span:
+    # 2e-12 of the size; 7e5 sizes from the origin: 1e-9)
+    precision = 2.2e-16 * float(np.abs(refined.control_points).max()) / refined.size
+    assert got.parametric == math.inf or got.deviation < 1e6 * precision, got
+    assert got.geometric == 2, got
+    assert continuity_at(refined, u, tol=1e6 * precision).parametric == math.inf
     # the curve's own knots keep at least their guaranteed continuity (exactly C^(p - m)
     # is not promised: a genuine jump of D^p next to a much shorter piece, or a piece
     # whose control points crowd together, may be smaller than what the data's rounding

@@ -120,6 +120,34 @@ def insert_knot(curve: BSplineCurve, u: float, times: int) -> Any:
     return h
 
 
+def removal_tolerance(curve: BSplineCurve, tol: float) -> float:
+    """OCCT's absolute ``RemoveKnot`` tolerance equivalent to splinecad's relative ``tol``.
+
+    splinecad's deviation is the distance of the centred homogeneous points in
+    units of the size, times The NURBS Book's weight factor ``(1 + max |P - c|
+    / L) / w_min`` for a rational curve; OCCT compares each coordinate of its
+    homogeneous poles with an absolute tolerance.  Both are the same test up
+    to a factor sqrt(dim + 1) (and, for a rational curve far from the origin,
+    OCCT's un-centred coordinates).
+    """
+    size = curve.size if curve.size > 0 else 1.0
+    if curve.weights is None:
+        return float(tol * size)
+    whole = curve.periodic_control_points
+    center = 0.5 * (whole.min(axis=0) + whole.max(axis=0))
+    spread = float(np.linalg.norm((whole - center) / size, axis=1).max())
+    w = curve.periodic_weights
+    assert w is not None
+    return float(tol * size * float(w.min()) / (1.0 + spread))
+
+
+def remove_knot(curve: BSplineCurve, u: float, times: int, tol: float) -> BSplineCurve | None:
+    """OCCT's ``RemoveKnot`` taking ``times`` copies of ``u`` out (None when it refuses);
+    ``tol`` relative to the size as in :meth:`BSplineCurve.remove_knot`."""
+    return _occ().occ_remove_knot(  # type: ignore[no-any-return]
+        curve, float(u), int(times), tolerance=removal_tolerance(curve, tol))
+
+
 def increase_degree(curve: BSplineCurve, degree: int) -> Any:
     """A new OCCT curve: ``curve`` after OCCT's ``IncreaseDegree(degree)``."""
     if degree > OCCT_MAX_DEGREE:

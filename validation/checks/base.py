@@ -41,9 +41,13 @@ class CheckResult:
 
     ``status`` is "pass", "fail", "n/a" (the check does not apply), "skip"
     (a module it needs is not available) or "error" (the check raised; counts
-    as a failure).  ``occt_discrepancy`` describes where OCCT itself is wrong
-    (with the measured figure in ``occt_figure``): that is not a splinecad
-    failure.
+    as a failure).  ``occt_discrepancy`` describes where the reference itself
+    is wrong, as exact arithmetic decides (with the measured figure in
+    ``occt_figure``): that is not a splinecad failure.  ``discrepancy_of``
+    names that reference ("OCCT", or "scipy" for the scipy oracle) and
+    ``discrepancy_kind`` what is wrong: "accuracy" (a value outside its
+    condition-aware bound), "remove-knot" (a knot-removal verdict or poles),
+    "continuity-claim" (Continuity()/IsCN), "invalid-result", "geometry".
     """
 
     check: str
@@ -56,6 +60,8 @@ class CheckResult:
     occt_discrepancy: str | None = None
     occt_figure: float | None = None
     extra: dict[str, Any] = field(default_factory=dict)
+    discrepancy_of: str | None = None
+    discrepancy_kind: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)

@@ -1,15 +1,26 @@
-"""Continuity at every knot: measured jumps vs C^(p - m), and OCCT's Continuity()/IsCN.
+"""Continuity at every knot: one definition (knot removal), confirmed by OCCT and exact arithmetic.
 
-At each interior knot (and at a closed curve's seam) the jumps between the
-left and right limits of the derivatives of orders 0..p are measured,
-relative to each order's magnitude on the curve.  The measured continuity is
-the largest k whose jumps of orders 0..k are all within the tolerance; the
-seed's rule guarantees at least C^(p - m) at a knot of multiplicity m.
+splinecad's ``continuity_at`` reports C^(p - m + t) at a knot of multiplicity
+m that can be removed t times within its tolerance (see
+:mod:`splinecad.continuity`).  Two checks confirm it:
 
-OCCT reports one continuity for the whole curve.  Where OCCT claims more than
-was measured (its ``Continuity()`` ignores a periodic curve's seam), or its
-``IsCN(n)`` disagrees with the multiplicities, that is an OCCT discrepancy,
-reported with the measured jump, not a splinecad failure.
+``continuity``
+    The orders the multiplicity guarantees (D^0..D^(p-m)) must agree from
+    both sides to within the sum of the two limits' condition-aware rounding
+    bounds (:func:`validation.tolerance.derivative_bounds`); the jumps of all
+    orders are reported as figures.  OCCT's ``Continuity()`` and ``IsCN(n)``
+    are compared with the continuity found knot by knot: where OCCT claims
+    more (its ``Continuity()`` ignores a periodic curve's seam) that is an
+    OCCT discrepancy, not a splinecad failure.
+
+``continuity-api``
+    ``continuity_at`` at every knot against OCCT's ``RemoveKnot``: the knot
+    must come out t times and not t + 1 times (the same tolerance, converted
+    to OCCT's absolute one).  Where they disagree, the removal is redone in
+    exact rational arithmetic (:func:`validation.checks.exact.exact_removal`):
+    if it confirms splinecad's verdict OCCT's is a discrepancy of OCCT's,
+    otherwise ``continuity_at`` is wrong and the check fails.  Curves OCCT
+    cannot hold are checked against exact arithmetic alone.
 """
 
 from __future__ import annotations
@@ -19,27 +30,25 @@ from typing import Any
 
 import numpy as np
 
+from splinecad.continuity import DEFAULT_TOL, Continuity, continuity_at
+
 from .. import occt
-from .base import TOL, CheckResult, Context, FloatArray, not_applicable, result, skipped
+from ..tolerance import derivative_bounds
+from .base import CheckResult, Context, FloatArray, not_applicable, result
+from .exact import exact_removal
+
+#: At most this many knots per case are arbitrated in exact arithmetic.
+MAX_EXACT = 6
 
 
-def knot_jumps(ctx: Context) -> tuple[FloatArray, Any, Any, FloatArray]:
-    """(knots, multiplicities, jumps (n_knots, p + 1), measured C^k per knot)."""
-    c = ctx.curve
-    p = c.degree
+def knot_continuity(ctx: Context) -> tuple[FloatArray, Any, list[Continuity]]:
+    """(knots, multiplicities, continuity_at at each), a closed curve's seam first."""
     u, m = ctx.interior_knots()
-    mags = ctx.magnitudes(p)
-    if u.size == 0:
-        return u, m, np.zeros((0, p + 1)), np.zeros(0)
-    left_u = u.copy()
-    if c.is_periodic:
-        left_u[0] = ctx.b  # the seam from the left is the end of the period
-    left = c.derivatives(left_u, p, side="left")
-    right = c.derivatives(u, p, side="right")
-    jumps = np.linalg.norm(left - right, axis=-1) / mags
-    ok = jumps <= TOL
-    measured = np.where(ok.all(axis=1), p, np.argmin(ok, axis=1) - 1).astype(np.float64)
-    return u, m, jumps, measured
+    return u, m, [continuity_at(ctx.curve, float(x)) for x in u]
+
+
+def _left_parameter(ctx: Context, x: float, i: int) -> float:
+    return ctx.b if (ctx.curve.is_periodic and i == 0) else x
 
 
 def _occ_expected(p: int, mults: FloatArray, periodic: bool) -> float:
@@ -51,48 +60,56 @@ def _occ_expected(p: int, mults: FloatArray, periodic: bool) -> float:
 
 
 def continuity(ctx: Context) -> CheckResult:
-    """Measured continuity at each knot >= C^(p - m); OCCT's claims vs the measurement."""
+    """Guaranteed orders continuous within their rounding bounds; OCCT's claims vs the knots."""
     name = "continuity"
     c = ctx.curve
     p = c.degree
-    u, m, jumps, measured = knot_jumps(ctx)
+    u, m, found = knot_continuity(ctx)
     if u.size == 0:
         return not_applicable(name, "no interior knots (a single polynomial piece)")
-    expected = p - m
-    # worst jump among the orders that must be continuous at each knot
-    worst = 0.0
-    where = ""
+    mags = ctx.magnitudes(p)
+    left_u = np.array([_left_parameter(ctx, float(x), i) for i, x in enumerate(u)])
+    left = c.derivatives(left_u, p, side="left")
+    right = c.derivatives(u, p, side="right")
+    bound = derivative_bounds(c, left_u, p, "left") + derivative_bounds(c, u, p, "right")
+    jump = np.linalg.norm(left - right, axis=-1)              # (knots, p + 1)
+    guaranteed = p - m
+    worst_ratio, worst = 0.0, (0, 0)
     for i in range(u.size):
-        e = int(expected[i])
-        if e >= 0:
-            j = float(jumps[i, : e + 1].max())
-            if j > worst:
-                worst, where = j, f"u = {u[i]:.17g} (multiplicity {int(m[i])})"
-    low = [i for i in range(u.size) if measured[i] < expected[i]]
-    detail = (f"{u.size} knots; measured C^k = expected everywhere" if not low else
-              f"{len(low)} knot(s) below C^(p-m), first at u = {u[low[0]]:.17g}")
-    if where:
-        detail += f"; worst jump at {where}"
-    res = result(name, worst, "max relative jump of the derivatives that must be continuous",
-                 count=u.size, detail=detail)
-    if low:
+        for k in range(int(guaranteed[i]) + 1):
+            r = jump[i, k] / bound[i, k] if bound[i, k] > 0 else (0.0 if jump[i, k] == 0
+                                                                   else math.inf)
+            if not r <= worst_ratio:
+                worst_ratio, worst = r, (i, k)
+    i, k = worst
+    rel = jump / mags
+    res = result(name, float(rel[i, k]), "relative jump of the guaranteed orders D0..D(p-m)"
+                 " (tolerance: the two limits' rounding bounds)", tol=float(bound[i, k] / mags[k]),
+                 count=u.size)
+    if not worst_ratio <= 1.0:
         res.status = "fail"
-    _occt_continuity(ctx, res, u, m, jumps, measured)
+    counts: dict[str, int] = {}
+    for f in found:
+        key = "C-inf" if f.parametric == math.inf else f"C{int(f.parametric)}"
+        counts[key] = counts.get(key, 0) + 1
+    res.detail = (f"{u.size} knots ({', '.join(f'{v} {k_}' for k_, v in sorted(counts.items()))}"
+                  f" by knot removal); worst guaranteed jump D{k} at u = {u[i]:.17g}"
+                  f" (multiplicity {int(m[i])}): {jump[i, k]:.2e}, bound {bound[i, k]:.2e}")
+    res.extra["jumps"] = [[float(x) for x in row] for row in rel]
+    res.extra["continuity"] = [str(f) for f in found]
+    _occt_claims(ctx, res, u, m, found, rel)
     return res
 
 
-def _occt_continuity(ctx: Context, res: CheckResult, u: FloatArray, m: FloatArray,
-                     jumps: FloatArray, measured: FloatArray) -> None:
+def _occt_claims(ctx: Context, res: CheckResult, u: FloatArray, m: Any,
+                 found: list[Continuity], rel: FloatArray) -> None:
     if ctx.occ is None:
         res.detail += f"; OCCT comparison n/a ({ctx.occ_reason})"
         return
     c = ctx.curve
     p = c.degree
     reported = occt.continuity(ctx.occ)
-    # what the curve is, knot by knot: the measured order, but never below C^(p-m), which
-    # holds mathematically (a measurement below it is splinecad's failure, reported above,
-    # not OCCT's); the seam of a closed curve is included
-    true_global = float(np.maximum(measured, p - m).min())
+    true_global = float(min(min(f.parametric, p) for f in found))
     guaranteed = float((p - m).min())
     res.extra["occt_continuity"] = str(reported)
     res.extra["measured_global"] = true_global
@@ -100,14 +117,13 @@ def _occt_continuity(ctx: Context, res: CheckResult, u: FloatArray, m: FloatArra
     expected_rule = _occ_expected(p, m, c.is_periodic)
     claims = reported if reported < 3 else (math.inf if reported == math.inf else 3.0)
     if claims > true_global and not (claims == 3.0 and true_global >= 3):
-        k = int(true_global) + 1  # first order that jumps
-        i = int(np.argmax(jumps[:, k])) if k <= p else 0
-        jump = float(jumps[i, k]) if k <= p else 0.0
+        k = int(true_global) + 1
+        i = int(np.argmin([min(f.parametric, p) for f in found]))
         label = "CN" if reported == math.inf else f"C{int(reported)}"
-        problems.append(f"Continuity() = {label} but D{k} jumps by {jump:.3e} (relative)"
-                        f" at u = {u[i]:.17g}" + (" (the seam)" if c.is_periodic and i == 0
-                                                  else ""))
-        res.occt_figure = jump
+        seam = " (the seam)" if c.is_periodic and i == 0 else ""
+        problems.append(f"Continuity() = {label} but the knot at u = {u[i]:.17g}{seam} is"
+                        f" C{int(true_global)} (D{k} jumps by {rel[i, min(k, p)]:.3e}, relative)")
+        res.occt_figure = float(rel[i, min(k, p)])
     elif reported != expected_rule:
         problems.append(f"Continuity() = {reported} differs from its rule ({expected_rule})")
     bad_cn = []
@@ -118,40 +134,83 @@ def _occt_continuity(ctx: Context, res: CheckResult, u: FloatArray, m: FloatArra
         elif not says and n <= guaranteed:
             bad_cn.append(f"IsCN({n}) = False")
     if bad_cn:
-        problems.append(", ".join(bad_cn) + f" (measured C{int(true_global)})")
+        problems.append(", ".join(bad_cn) + f" (knot removal: C{int(true_global)})")
         if res.occt_figure is None:
             k = int(true_global) + 1
-            res.occt_figure = float(jumps[:, k].max()) if k <= p else 0.0
+            res.occt_figure = float(rel[:, k].max()) if k <= p else 0.0
     if problems:
         res.occt_discrepancy = "; ".join(problems)
+        res.discrepancy_of, res.discrepancy_kind = "OCCT", "continuity-claim"
+
+
+def _exact_verdict(ctx: Context, x: float, s: int, tol: float) -> int:
+    """How many removals succeed within ``tol`` in exact arithmetic (on the same data)."""
+    devs = exact_removal(ctx.curve, x, s)
+    t = 0
+    while t < len(devs) and devs[t] <= tol:
+        t += 1
+    return t
 
 
 def continuity_api(ctx: Context) -> CheckResult:
-    """splinecad.continuity.continuity_at at every knot vs the measured jumps."""
+    """continuity_at at every knot vs OCCT's RemoveKnot, exact arithmetic deciding."""
     name = "continuity-api"
-    try:
-        from splinecad.continuity import continuity_at
-    except ImportError:
-        return skipped(name, "not available yet: splinecad.continuity")
     c = ctx.curve
-    p = c.degree
-    u, m, jumps, measured = knot_jumps(ctx)
+    u, m, found = knot_continuity(ctx)
     if u.size == 0:
         return not_applicable(name, "no interior knots")
-    wrong = []
-    worst = 0.0
-    for i in range(u.size):
-        got = continuity_at(c, float(u[i])).parametric
-        got_k = p if got == math.inf or got > p else int(got)
-        expect = p - int(m[i])
-        if got_k < expect:
-            wrong.append(f"u = {u[i]:.6g}: C{got_k} < guaranteed C{expect}")
-        elif got_k > measured[i] and got_k <= p:
-            # claims continuity of an order whose measured jump is clearly not rounding
-            j = float(jumps[i, int(measured[i]) + 1])
-            if j > 1e-6:
-                wrong.append(f"u = {u[i]:.6g}: C{got_k} but D{int(measured[i]) + 1} jumps {j:.1e}")
-        worst = max(worst, float(jumps[i, : max(expect, 0) + 1].max()) if expect >= 0 else 0.0)
-    res = result(name, float(len(wrong)), "knots where continuity_at disagrees", tol=0,
-                 count=u.size, detail="; ".join(wrong[:3]) or f"agrees at all {u.size} knots")
+    tol = DEFAULT_TOL
+    wrong: list[str] = []
+    occ_off: list[str] = []
+    agree = 0
+    exact_done = 0
+    use_occ = ctx.occ is not None
+    for i, (x, f) in enumerate(zip(u, found)):
+        s, t = int(m[i]), int(f.removable)
+        if use_occ:
+            ok_t = t == 0 or occt.remove_knot(c, float(x), t, tol) is not None
+            ok_more = t < s and occt.remove_knot(c, float(x), t + 1, tol) is not None
+            if ok_t and not ok_more:
+                agree += 1
+                continue
+            occ_says = f"at least {t + 1}" if ok_more else f"fewer than {t}"
+        elif exact_done >= MAX_EXACT:
+            continue
+        else:
+            occ_says = ""
+        exact_done += 1
+        te = _exact_verdict(ctx, float(x), s, tol)
+        where = f"u = {x:.6g} (multiplicity {s})"
+        if te != t:
+            wrong.append(f"{where}: continuity_at removes it {t} time(s), exact arithmetic {te}")
+        elif occ_says:
+            occ_off.append(f"{where}: RemoveKnot removes it {occ_says} time(s), exact"
+                           f" arithmetic {te} within {tol:g} of the size")
+    n = u.size
+    how = (f"OCCT RemoveKnot agrees at {agree}/{n} knots" if use_occ
+           else f"OCCT n/a ({ctx.occ_reason}); exact arithmetic at {exact_done} knot(s)")
+    detail = "; ".join(wrong[:3]) if wrong else how
+    if occ_off and not wrong:
+        detail += f"; {len(occ_off)} OCCT verdict(s) overruled by exact arithmetic"
+    res = result(name, float(len(wrong)), "knots where continuity_at's knot removal is wrong"
+                 " (exact arithmetic)", tol=0, count=n, detail=detail)
+    res.extra.update({"occt_agree": agree, "knots": n, "exact_checked": exact_done,
+                      "occt_overruled": len(occ_off)})
+    if occ_off:
+        res.occt_discrepancy = "; ".join(occ_off[:3])
+        res.occt_figure = float(len(occ_off))
+        res.discrepancy_of, res.discrepancy_kind = "OCCT", "remove-knot"
     return res
+
+
+def knot_jumps(ctx: Context) -> tuple[FloatArray, Any, FloatArray, FloatArray]:
+    """(knots, multiplicities, relative jumps (n_knots, p + 1), C^k per knot by knot removal,
+    at most p) -- for the STEP audit."""
+    c = ctx.curve
+    p = c.degree
+    u, m, found = knot_continuity(ctx)
+    if u.size == 0:
+        return u, m, np.zeros((0, p + 1)), np.zeros(0)
+    rel = np.array([f.jumps[: p + 1] for f in found], dtype=np.float64)
+    measured = np.array([min(f.parametric, p) for f in found], dtype=np.float64)
+    return u, m, rel, measured

@@ -90,3 +90,30 @@ def exact_derivatives(curve: BSplineCurve, u: float, n: int, side: str = "right"
                 acc = [x - comb(k, i) * a[i][-1] * y for x, y in zip(acc, ders[k - i])]
             ders.append([x / a[0][-1] for x in acc])
     return np.array([[float(x) for x in row] for row in ders], dtype=np.float64)
+
+
+def exact_removal(curve: BSplineCurve, u: float, num: int) -> list[float]:
+    """The deviations of removing the knot ``u`` up to ``num`` times, in exact arithmetic.
+
+    The same algorithm as :meth:`BSplineCurve.remove_knot` (The NURBS Book A5.8
+    on the centred homogeneous points, :mod:`splinecad._removal`) run on
+    ``Fraction`` copies of the double data, without a tolerance: one relative
+    deviation per step (each rounded once at the end).  A float verdict
+    ``deviation <= tol`` that this contradicts is wrong beyond rounding.
+
+    Examples
+    --------
+    >>> from splinecad import BSplineCurve
+    >>> c = BSplineCurve([[0.0], [1.0], [3.0]], [0, 0, 0, 1, 1, 1], 2).insert_knot(0.5)
+    >>> exact_removal(c, 0.5, 1)
+    [0.0]
+    """
+    from splinecad import _removal
+
+    kn, hom, _, r, s = _removal.removal_arrays(curve, float(u))
+    knots = np.array([Fraction(float(x)) for x in kn], dtype=object)
+    pts = np.array([[Fraction(float(x)) for x in row] for row in hom], dtype=object)
+    measure = _removal._measure(curve)
+    _, devs, _, _, _ = _removal.tiller(knots, pts, curve.degree, r, s, min(num, s),
+                                       float("inf"), measure)
+    return devs
