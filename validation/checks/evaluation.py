@@ -1,86 +1,127 @@
-"""Evaluation and derivatives 0..3 against OCCT and against scipy's BSpline."""
+"""Evaluation and derivatives 0..3 against OCCT and against scipy's BSpline.
+
+Every comparison uses the condition-aware bound of
+:func:`validation.tolerance.derivative_bounds`, per parameter and order: where
+splinecad and the reference differ by more than the bound, exact rational
+arithmetic (:mod:`validation.checks.exact`) at those parameters decides.
+splinecad fails only where it is farther than its bound from the exact value;
+a reference outside the bound is a discrepancy of that reference (OCCT: the
+result's ``occt_discrepancy``, kind "evaluation"; scipy: ``extra``).  The
+figure reported is splinecad's error at the parameter and order where it is
+closest to its bound, with that bound as the tolerance (both relative to the
+order's magnitude on the curve).
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from math import comb
 from typing import Any
 
 import numpy as np
 
 from .. import occt
-from .base import TOL, CheckResult, Context, FloatArray, not_applicable, relative_errors, result
-from .exact import exact_derivatives
+from ..tolerance import derivative_bounds, exact_derivatives
+from .base import CheckResult, Context, FloatArray, not_applicable, result
 
 ORDERS = 3
 
+#: At most this many parameters per group are decided in exact arithmetic (the worst).
+MAX_EXACT = 12
 
-def _per_sample(ctx: Context, mine: FloatArray, ref: FloatArray) -> FloatArray:
-    """Per sample: the worst relative error over the orders."""
+
+def _norms(mine: FloatArray, ref: FloatArray) -> FloatArray:
+    """|mine - ref| per sample and order; a 3-D reference must vanish beyond ``dim``."""
     d = mine.shape[2]
-    diff = np.linalg.norm(mine - ref[..., :d], axis=-1) / ctx.magnitudes(mine.shape[1] - 1)
-    return np.asarray(diff.max(axis=1))
+    diff = np.linalg.norm(mine - ref[..., :d], axis=-1)
+    if ref.shape[2] > d:
+        diff = np.maximum(diff, np.linalg.norm(ref[..., d:], axis=-1))
+    return np.asarray(diff)
 
 
-def exact_arbiter(ctx: Context, u: FloatArray, side: str, mine: FloatArray,
-                  other: FloatArray, n_points: int = 3) -> tuple[float, float]:
-    """At the worst disagreements: (splinecad vs exact, other vs exact), relative."""
-    worst = np.argsort(_per_sample(ctx, mine, other))[::-1][:n_points]
-    exact = np.stack([exact_derivatives(ctx.curve, float(u[i]), ORDERS, side) for i in worst])
-    e_mine = relative_errors(ctx, mine[worst], exact)
-    e_other = relative_errors(ctx, other[worst][..., : ctx.curve.dim], exact)
-    return float(e_mine.max()), float(e_other.max())
+def _ratio(err: FloatArray, bound: FloatArray) -> FloatArray:
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.where(bound > 0, err / bound, np.where(err == 0, 0.0, np.inf))
+    return np.asarray(np.where(np.isnan(r), np.inf, r))
+
+
+def arbitrated(ctx: Context, name: str, quantity: str, reference: str,
+               groups: list[tuple[FloatArray, str]],
+               evaluate: Callable[[FloatArray, str], FloatArray]) -> CheckResult:
+    """Compare D0..D3 with a reference on each (parameters, side) group, exact deciding."""
+    c = ctx.curve
+    mags = ctx.magnitudes(ORDERS)
+    best: tuple[float, float, float, int, float, str] = (-1.0, 0.0, 0.0, 0, 0.0, "")
+    ref_off: list[tuple[float, int, float, str, float, float]] = []
+    count = arbitrated_n = undecided = 0
+    worst_diff = np.zeros(ORDERS + 1)
+    for u, side in groups:
+        if u.size == 0:
+            continue
+        count += u.size
+        mine = c.derivatives(u, ORDERS, side=side)  # type: ignore[arg-type]
+        ref = evaluate(u, side)
+        bound = derivative_bounds(c, u, ORDERS, side)  # type: ignore[arg-type]
+        diff = _norms(mine, ref)
+        worst_diff = np.maximum(worst_diff, (diff / mags).max(axis=0))
+        err = diff.copy()  # splinecad's error: vs the reference where they agree
+        beyond = np.flatnonzero((_ratio(diff, bound) > 1).any(axis=1))
+        if beyond.size:
+            order = np.argsort(-_ratio(diff[beyond], bound[beyond]).max(axis=1))
+            # beyond the exact budget (the reference off at many parameters): undecided,
+            # neither side's error
+            rest = beyond[order[MAX_EXACT:]]
+            err[rest] = 0.0
+            undecided += rest.size
+            for j in beyond[order[:MAX_EXACT]]:
+                exact = exact_derivatives(c, float(u[j]), ORDERS, side,  # type: ignore[arg-type]
+                                          dps=None if c.degree <= 8 else 80)
+                e_mine = np.linalg.norm(mine[j] - exact, axis=-1)
+                e_ref = _norms(exact[None], ref[j][None])[0]
+                err[j] = e_mine
+                arbitrated_n += 1
+                r_ref = _ratio(e_ref, bound[j])
+                if (r_ref > 1).any():
+                    k = int(np.argmax(r_ref))
+                    ref_off.append((float(r_ref[k]), k, float(u[j]), side,
+                                    float(e_ref[k] / mags[k]), float(bound[j, k] / mags[k])))
+        r = _ratio(err, bound)
+        jj, kk = np.unravel_index(int(np.argmax(r)), r.shape)
+        j, k = int(jj), int(kk)
+        if r[j, k] > best[0]:
+            best = (float(r[j, k]), float(err[j, k] / mags[k]), float(bound[j, k] / mags[k]),
+                    int(k), float(u[j]), side)
+    ratio, measured, tolerance, k, x, side = best
+    if ratio < 0:
+        return not_applicable(name, "no parameters")
+    per = ", ".join(f"{v:.1e}" for v in worst_diff)
+    detail = (f"closest to its bound: D{k} at u = {x:.17g} ({side}), {ratio:.2g} of the"
+              f" bound; vs {reference} per order {per}")
+    if arbitrated_n:
+        detail += f"; {arbitrated_n} parameter(s) decided by exact arithmetic"
+    if undecided:
+        detail += (f"; {undecided} more where the reference is off by more than the bound"
+                   " left undecided (exact budget)")
+    res = result(name, measured, quantity, tol=tolerance, count=count, detail=detail)
+    res.extra["bound_ratio"] = ratio
+    if ref_off:
+        r_, k_, x_, s_, e_, b_ = max(ref_off)
+        text = (f"{reference}'s D{k_} is off by {e_:.3e} (relative; its bound {b_:.1e}) at"
+                f" u = {x_:.17g} ({s_}), degree {c.degree}: exact arithmetic,"
+                f" {len(ref_off)} parameter(s)")
+        if reference == "OCCT":
+            res.occt_discrepancy, res.occt_figure = text, e_
+            res.discrepancy_of, res.discrepancy_kind = "OCCT", "evaluation"
+        else:
+            res.extra[f"{reference}_discrepancy"] = text
+            res.detail += f"; {text}"
+    return res
 
 
 def _versus_occt(ctx: Context, name: str, quantity: str, groups: list[tuple[FloatArray, str]]
                  ) -> CheckResult:
-    """Compare D0..D3 with OCCT on each (parameters, side) group.
-
-    Where OCCT disagrees beyond the tolerance, exact rational arithmetic
-    (:mod:`validation.checks.exact`) at the worst parameters decides: if
-    splinecad agrees with the exact values and OCCT does not, OCCT's error is
-    reported as an OCCT discrepancy and the figure is splinecad's error vs
-    the exact values; otherwise the check fails with both figures.
-    """
-    c = ctx.curve
-    worst_occ = np.zeros(ORDERS + 1)
-    exact_mine, exact_occ = 0.0, 0.0
-    arbitrated = False
-    count = 0
-    for u, side in groups:
-        if u.size == 0:
-            continue
-        mine = c.derivatives(u, ORDERS, side=side)  # type: ignore[arg-type]
-        ref = occt.derivatives(ctx.occ, u, side=side)
-        e = relative_errors(ctx, mine, ref)
-        worst_occ = np.maximum(worst_occ, e)
-        count += u.size
-        if e.max() > TOL:
-            em, eo = exact_arbiter(ctx, u, side, mine, ref)
-            exact_mine, exact_occ = max(exact_mine, em), max(exact_occ, eo)
-            arbitrated = True
-    k = int(np.argmax(worst_occ))
-    per = ", ".join(f"{x:.1e}" for x in worst_occ)
-    if not arbitrated:
-        return result(name, float(worst_occ.max()), quantity, count=count,
-                      detail=f"worst order D{k}; per order {per}")
-    exact_note = (f"exact arithmetic at the worst points: splinecad {exact_mine:.1e},"
-                  f" OCCT {exact_occ:.1e}")
-    if exact_mine <= TOL < exact_occ:
-        res = result(name, exact_mine, quantity.replace("vs OCCT", "vs exact (OCCT off)"),
-                     count=count, detail=f"vs OCCT per order {per}; {exact_note}")
-        res.occt_discrepancy = (f"OCCT's D{k} is off by {worst_occ[k]:.3e} (relative) at"
-                                f" degree {c.degree}; {exact_note}")
-        res.occt_figure = float(worst_occ.max())
-        return res
-    if exact_mine <= TOL:
-        # both are within the tolerance of the exact values, so they may differ from
-        # each other by up to twice it: splinecad is judged against the exact oracle
-        return result(name, exact_mine, quantity.replace("vs OCCT", "vs exact"), count=count,
-                      detail=f"vs OCCT per order {per} (both within tolerance of exact);"
-                             f" {exact_note}")
-    res = result(name, float(worst_occ.max()), quantity, count=count,
-                 detail=f"worst order D{k}; per order {per}; {exact_note}")
-    return res
+    return arbitrated(ctx, name, quantity, "OCCT", groups,
+                      lambda u, side: occt.derivatives(ctx.occ, u, side=side))
 
 
 def eval_random(ctx: Context) -> CheckResult:
@@ -88,7 +129,8 @@ def eval_random(ctx: Context) -> CheckResult:
     name = "eval-random"
     if ctx.occ is None:
         return not_applicable(name, str(ctx.occ_reason))
-    return _versus_occt(ctx, name, "max relative error of D0..D3 vs OCCT",
+    return _versus_occt(ctx, name, "error of D0..D3 vs OCCT (exact arithmetic where they"
+                        " differ beyond the bound)",
                         [(ctx.random_parameters(name), "right")])
 
 
@@ -106,7 +148,8 @@ def eval_knots(ctx: Context) -> CheckResult:
     if ctx.occ is None:
         return not_applicable(name, str(ctx.occ_reason))
     right, left = knot_parameters(ctx)
-    return _versus_occt(ctx, name, "max relative error of D0..D3 vs OCCT at knots (both limits)",
+    return _versus_occt(ctx, name, "error of D0..D3 vs OCCT at knots, both limits (exact"
+                        " arithmetic where they differ beyond the bound)",
                         [(right, "right"), (left, "left")])
 
 
@@ -155,30 +198,7 @@ def eval_scipy(ctx: Context) -> CheckResult:
     """
     name = "eval-scipy"
     right, left = knot_parameters(ctx)
-    errs: FloatArray = np.zeros(ORDERS + 1)
-    count = 0
-    em, es = 0.0, 0.0
-    arbitrated = False
-    for u, side in ((np.concatenate([right, ctx.random_parameters(name)]), "right"),
-                    (left, "left")):
-        if u.size == 0:
-            continue
-        mine = ctx.curve.derivatives(u, ORDERS, side=side)  # type: ignore[arg-type]
-        ref = scipy_derivatives(ctx, u, side)
-        e = relative_errors(ctx, mine, ref)
-        if e.max() > TOL:
-            m1, m2 = exact_arbiter(ctx, u, side, mine, ref)
-            em, es, arbitrated = max(em, m1), max(es, m2), True
-        errs = np.maximum(errs, e)
-        count += u.size
-    quantity = "max relative error of D0..D3 vs scipy BSpline (random, knots both sides)"
-    if arbitrated:
-        note = f"exact arithmetic at the worst points: splinecad {em:.1e}, scipy {es:.1e}"
-        if em <= TOL:  # splinecad agrees with the exact values (scipy may or may not)
-            off = " (scipy off)" if es > TOL else ""
-            return result(name, em, quantity.replace("vs scipy BSpline", f"vs exact{off}"),
-                          count=count, detail=f"scipy differs by {errs.max():.1e}; {note}")
-        return result(name, float(errs.max()), quantity, count=count,
-                      detail=f"worst order D{int(np.argmax(errs))}; {note}")
-    return result(name, float(errs.max()), quantity, count=count,
-                  detail=f"worst order D{int(np.argmax(errs))}")
+    groups = [(np.concatenate([right, ctx.random_parameters(name)]), "right"), (left, "left")]
+    return arbitrated(ctx, name, "error of D0..D3 vs scipy BSpline (random, knots both"
+                      " sides; exact arithmetic where they differ beyond the bound)", "scipy",
+                      groups, lambda u, side: scipy_derivatives(ctx, u, side))
