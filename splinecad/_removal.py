@@ -148,14 +148,14 @@ def _measure(curve: BSplineCurve) -> Callable[[FloatArray], float]:
 
 def tiller(knots: FloatArray, hom: FloatArray, p: int, r: int, s: int, num: int,
            tol: float, measure: Callable[[FloatArray], float]
-           ) -> tuple[int, list[float], FloatArray, FloatArray, NDArray[np.bool_]]:
+           ) -> tuple[int, list[float], FloatArray, FloatArray, NDArray[np.intp]]:
     """The NURBS Book A5.8 on open arrays: remove ``knots[r]`` (last copy, multiplicity s)
     up to ``num`` times while each step's mismatch ``measure`` is at most ``tol``.
 
     Works over any field numpy can hold (float64, or ``Fraction`` objects for an
     exact referee).  Returns ``(removed, deviations, new_knots, new_points,
-    modified)``, ``modified`` marking the new points the algorithm computed
-    (the others are input points, unchanged).
+    source)``: ``source[k]`` is the index of the input point that new point k
+    is, unchanged, or -1 where the algorithm computed it.
     """
     u = knots[r]
     pw = np.array(hom)
@@ -203,7 +203,7 @@ def tiller(knots: FloatArray, hom: FloatArray, p: int, r: int, s: int, num: int,
         last += 1
         t += 1
     if t == 0:
-        return 0, devs, np.array(knots), pw, changed
+        return 0, devs, np.array(knots), pw, np.arange(pw.shape[0])
     new_knots = np.concatenate([knots[: r - t + 1], knots[r + 1:]])
     j = fout
     i = j
@@ -212,8 +212,9 @@ def tiller(knots: FloatArray, hom: FloatArray, p: int, r: int, s: int, num: int,
             i += 1
         else:
             j -= 1
-    return (t, devs, new_knots, np.vstack([pw[:j], pw[i + 1:]]),
-            np.concatenate([changed[:j], changed[i + 1:]]))
+    # (the new points are the old ones before j and from i + 1 = j + t on)
+    keep = np.concatenate([np.arange(j), np.arange(i + 1, pw.shape[0])])
+    return t, devs, new_knots, pw[keep], np.where(changed[keep], -1, keep)
 
 
 def _periodic_window(curve: BSplineCurve, x: float
@@ -264,17 +265,12 @@ def removal(curve: BSplineCurve, x: float, num: int, tol: float) -> Removal:
     """Remove the knot ``x`` of ``curve`` up to ``num`` times within ``tol`` (no errors)."""
     kn, hom, own, r, s = removal_arrays(curve, x)
     allowed = tol
-    t, devs, new_k, new_h, changed = tiller(kn, hom, curve.degree, r, s, min(num, s), allowed,
-                                            _measure(curve))
+    t, devs, new_k, new_h, source = tiller(kn, hom, curve.degree, r, s, min(num, s), allowed,
+                                           _measure(curve))
     # the points the removal did not touch stay bit for bit those of the curve
-    if t:
-        out = _uncentred(curve, new_h)
-        j_split = int(np.argmax(changed)) if changed.any() else new_h.shape[0]
-        for k in range(new_h.shape[0]):
-            if not changed[k]:
-                out[k] = own[k] if k < j_split else own[k + t]
-    else:
-        out = np.array(own)
+    out = _uncentred(curve, new_h)
+    same = source >= 0
+    out[same] = own[source[same]]
     return Removal(t, tuple(devs), allowed, new_k, out)
 
 
@@ -351,7 +347,7 @@ def _rebuild(curve: BSplineCurve, x: float, res: Removal, t: int) -> BSplineCurv
     assert tau is not None
     n = curve.periodic_control_points.shape[0]
     n2 = n - t
-    _, _, jlo, _, _, m0 = _periodic_window(curve, x)
+    _, _, jlo, r, s, m0 = _periodic_window(curve, x)
     head = tau[:n]
     if x == tau[0] and t == m0:
         # every copy of the seam goes: the period starts at the next knot v instead,
@@ -365,11 +361,22 @@ def _rebuild(curve: BSplineCurve, x: float, res: Removal, t: int) -> BSplineCurv
         tau2 = np.delete(tau, np.flatnonzero(head == x)[-t:])
     new_len = res.hom.shape[0]
     old = curve._hom[:n]
+    # the copies of x one period away are removed the same way; the new points are right
+    # between their modified ranges: from j_start on, n2 of them when the ranges do not
+    # overlap (new bi-infinite point j pairs with cyclic point (j + p) mod n2)
+    j_start = r - n - s + t
+    if n2 > 2 * n - p + s - 3 * t + 1:
+        raise SplineError(
+            f"removing u = {fmt(x)} {t} times from a closed curve with only {n} control points"
+            f" (degree {p}, multiplicity {s}) would remove overlapping copies one period"
+            " apart; use curve.clamped().remove_knot(...)"
+        )
     cyc = np.empty((n2, old.shape[1]))
     for i in range(n2):
-        # new bi-infinite point j pairs with cyclic point (j + p) mod n2; take the
-        # representative of i - p in [jlo, jlo + n2): the window, or unchanged points
-        j = jlo + ((i - p - jlo) % n2)
+        j = j_start + ((i - p - j_start) % n2)
         k = j - jlo
-        cyc[i] = res.hom[k] if k < new_len else old[(j + t + p) % n]
+        if 0 <= k < new_len:
+            cyc[i] = res.hom[k]
+        else:
+            cyc[i] = old[(j + p) % n] if k < 0 else old[(j + t + p) % n]
     return curve._closed_from_hom(cyc, tau2, p)

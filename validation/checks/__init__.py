@@ -11,7 +11,7 @@ import traceback
 from collections.abc import Callable
 
 from ..cases import Case
-from . import continuity, evaluation, families, operations, properties
+from . import continuity, evaluation, families, operations, properties, removal
 from .base import ERROR, TOL, CheckResult, Context
 
 Check = Callable[[Context], CheckResult]
@@ -30,6 +30,7 @@ CHECKS: dict[str, Check] = {
     "coincident": properties.coincident,
     "insert-knot": operations.insert_knot,
     "elevate-degree": operations.elevate_degree,
+    "remove-knot": removal.remove_knot,
     "interpolation": families.interpolation,
     "family": families.family,
     "step-roundtrip": operations.step_roundtrip,
