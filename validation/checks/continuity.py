@@ -42,9 +42,14 @@ MAX_EXACT = 6
 
 
 def knot_continuity(ctx: Context) -> tuple[FloatArray, Any, list[Continuity]]:
-    """(knots, multiplicities, continuity_at at each), a closed curve's seam first."""
-    u, m = ctx.interior_knots()
-    return u, m, [continuity_at(ctx.curve, float(x)) for x in u]
+    """(knots, multiplicities, continuity_at at each), a closed curve's seam first
+    (computed once per case)."""
+    cached = getattr(ctx, "_knot_continuity", None)
+    if cached is None:
+        u, m = ctx.interior_knots()
+        cached = (u, m, [continuity_at(ctx.curve, float(x)) for x in u])
+        ctx._knot_continuity = cached  # type: ignore[attr-defined]
+    return cached  # type: ignore[no-any-return]
 
 
 def _left_parameter(ctx: Context, x: float, i: int) -> float:

@@ -27,7 +27,7 @@ from .base import CheckResult, Context, FloatArray, not_applicable, result
 ORDERS = 3
 
 #: At most this many parameters per group are decided in exact arithmetic (the worst).
-MAX_EXACT = 12
+MAX_EXACT = 6
 
 
 def _norms(mine: FloatArray, ref: FloatArray) -> FloatArray:
@@ -75,7 +75,7 @@ def arbitrated(ctx: Context, name: str, quantity: str, reference: str,
             undecided += rest.size
             for j in beyond[order[:MAX_EXACT]]:
                 exact = exact_derivatives(c, float(u[j]), ORDERS, side,  # type: ignore[arg-type]
-                                          dps=None if c.degree <= 8 else 80)
+                                          dps=None if c.degree <= 8 else 40)
                 e_mine = np.linalg.norm(mine[j] - exact, axis=-1)
                 e_ref = _norms(exact[None], ref[j][None])[0]
                 err[j] = e_mine

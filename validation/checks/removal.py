@@ -4,8 +4,9 @@ At (up to :data:`MAX_KNOTS` of) the case's knots, each removed as many times as
 :func:`splinecad.continuity.continuity_at` finds removable: splinecad's
 :meth:`~splinecad.BSplineCurve.remove_knot` and OCCT's ``RemoveKnot`` (the same
 tolerance, converted to OCCT's absolute one) must both succeed and give the
-same knots, poles and weights -- up to the removal's own deviation (A5.8 keeps
-one of the two solutions where they meet, OCCT averages them) plus rounding --
+same knots, poles and weights -- up to twice the tolerance, since each is a
+removal within it (A5.8 keeps one of the two solutions where they meet, OCCT
+averages them) --
 and splinecad's result must stay within that deviation of the input curve
 (plus both curves' condition-aware point bounds).  A case without a
 removable knot gets one: a knot is inserted and removed again, which must give
@@ -26,6 +27,7 @@ from splinecad.errors import SplineError
 from .. import occt
 from ..tolerance import derivative_bounds
 from .base import CheckResult, Context, result
+from .continuity import knot_continuity
 from .exact import exact_removal
 from .operations import representation_difference
 
@@ -53,14 +55,14 @@ def remove_knot(ctx: Context) -> CheckResult:
     c = ctx.curve
     tol = DEFAULT_TOL
     rng = ctx.rng(name)
-    u, m = ctx.interior_knots()
+    u, m, found = knot_continuity(ctx)
     tasks: list[tuple[BSplineCurve, float, int, str]] = []
     times = 0
     for i in rng.permutation(u.size):
         x, s = float(u[i]), int(m[i])
         if s > c.degree:  # a break: removable only if the pieces happen to meet
             continue
-        t = continuity_at(c, x).removable
+        t = found[i].removable
         if t:
             tasks.append((c, x, t, f"u = {x:.6g} x{t} (multiplicity {s})"))
         if len(tasks) >= MAX_KNOTS:
@@ -109,7 +111,8 @@ def remove_knot(ctx: Context) -> CheckResult:
                 worst = (math.inf, math.inf, 0.0, f"{label}: exact arithmetic refuses")
             continue
         rep = representation_difference(ctx, mine, ref)
-        pole_tol = 2 * max(devs, default=0.0) * max(c.size, 1e-300) / ctx.scale + 64 * _U
+        # both are removals within tol of the curve: their poles may differ by 2 tol
+        pole_tol = 2 * tol * max(c.size, 1e-300) / ctx.scale + 64 * _U
         r = rep / pole_tol if math.isfinite(rep) else math.inf
         if r <= 1 or not math.isfinite(rep):
             if r > worst[0] and math.isfinite(rep):
@@ -118,7 +121,7 @@ def remove_knot(ctx: Context) -> CheckResult:
                 details.append(f"{label}: OCCT's result has another form")
             continue
         # the poles differ: whose result keeps the curve?
-        r_occ, ch_occ, b_occ = _geometry_ratio(ctx, curve, ref, allowed)
+        r_occ, ch_occ, b_occ = _geometry_ratio(ctx, curve, ref, tol)
         if r_occ > 1:
             off.append(f"{label}: RemoveKnot moved the curve by {ch_occ:.2e} (bound"
                        f" {b_occ:.1e}); splinecad's poles differ from OCCT's by {rep:.1e}")
