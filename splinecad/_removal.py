@@ -119,7 +119,7 @@ def _uncentred(curve: BSplineCurve, hom: FloatArray) -> FloatArray:
     whole = curve.periodic_control_points
     center = 0.5 * (whole.min(axis=0) + whole.max(axis=0))
     if curve.weights is None:
-        return np.asarray(hom + center, dtype=np.float64)
+        return np.asarray(hom + center)
     w = hom[:, -1:]
     return np.hstack([hom[:, :-1] + center * w, w])
 
@@ -265,10 +265,15 @@ def removal(curve: BSplineCurve, x: float, num: int, tol: float) -> Removal:
     """Remove the knot ``x`` of ``curve`` up to ``num`` times within ``tol`` (no errors)."""
     kn, hom, own, r, s = removal_arrays(curve, x)
     allowed = tol
-    t, devs, new_k, new_h, source = tiller(kn, hom, curve.degree, r, s, min(num, s), allowed,
-                                           _measure(curve))
+    # in extended precision where the platform has it (x86: 64-bit significands): the
+    # extrapolations amplify the arithmetic's rounding as much as the data's, and the
+    # verdict should be the data's, as exact arithmetic gives it
+    wide = np.longdouble
+    t, devs, new_k, new_h, source = tiller(kn.astype(wide), hom.astype(wide), curve.degree, r,
+                                           s, min(num, s), allowed, _measure(curve))
     # the points the removal did not touch stay bit for bit those of the curve
-    out = _uncentred(curve, new_h)
+    out = np.asarray(_uncentred(curve, new_h), dtype=np.float64)
+    new_k = np.asarray(new_k, dtype=np.float64)
     same = source >= 0
     out[same] = own[source[same]]
     return Removal(t, tuple(devs), allowed, new_k, out)

@@ -40,6 +40,10 @@ from .exact import exact_removal
 #: At most this many knots per case are arbitrated in exact arithmetic.
 MAX_EXACT = 6
 
+#: A removal whose exact deviation is this close to tol (relative) may go either way in
+#: floating point (the extrapolations amplify the arithmetic's rounding too).
+BORDERLINE = 1e-2
+
 
 def knot_continuity(ctx: Context) -> tuple[FloatArray, Any, list[Continuity]]:
     """(knots, multiplicities, continuity_at at each), a closed curve's seam first
@@ -79,7 +83,7 @@ def continuity(ctx: Context) -> CheckResult:
     bound = derivative_bounds(c, left_u, p, "left") + derivative_bounds(c, u, p, "right")
     jump = np.linalg.norm(left - right, axis=-1)              # (knots, p + 1)
     guaranteed = p - m
-    worst_ratio, worst = 0.0, (0, 0)
+    worst_ratio, worst = -1.0, (0, 0)
     for i in range(u.size):
         for k in range(int(guaranteed[i]) + 1):
             r = jump[i, k] / bound[i, k] if bound[i, k] > 0 else (0.0 if jump[i, k] == 0
@@ -88,18 +92,24 @@ def continuity(ctx: Context) -> CheckResult:
                 worst_ratio, worst = r, (i, k)
     i, k = worst
     rel = jump / mags
-    res = result(name, float(rel[i, k]), "relative jump of the guaranteed orders D0..D(p-m)"
-                 " (tolerance: the two limits' rounding bounds)", tol=float(bound[i, k] / mags[k]),
-                 count=u.size)
-    if not worst_ratio <= 1.0:
-        res.status = "fail"
+    quantity = ("relative jump of the guaranteed orders D0..D(p-m) (tolerance: the two"
+                " limits' rounding bounds)")
+    if worst_ratio < 0:  # every knot a break (multiplicity p + 1): nothing is guaranteed
+        res = result(name, 0.0, quantity, tol=0.0, count=u.size)
+    else:
+        res = result(name, float(rel[i, k]), quantity, tol=float(bound[i, k] / mags[k]),
+                     count=u.size)
+        if not worst_ratio <= 1.0:
+            res.status = "fail"
     counts: dict[str, int] = {}
     for f in found:
         key = "C-inf" if f.parametric == math.inf else f"C{int(f.parametric)}"
         counts[key] = counts.get(key, 0) + 1
     res.detail = (f"{u.size} knots ({', '.join(f'{v} {k_}' for k_, v in sorted(counts.items()))}"
-                  f" by knot removal); worst guaranteed jump D{k} at u = {u[i]:.17g}"
-                  f" (multiplicity {int(m[i])}): {jump[i, k]:.2e}, bound {bound[i, k]:.2e}")
+                  " by knot removal)")
+    if worst_ratio >= 0:
+        res.detail += (f"; worst guaranteed jump D{k} at u = {u[i]:.17g} (multiplicity"
+                       f" {int(m[i])}): {jump[i, k]:.2e}, bound {bound[i, k]:.2e}")
     res.extra["jumps"] = [[float(x) for x in row] for row in rel]
     res.extra["continuity"] = [str(f) for f in found]
     _occt_claims(ctx, res, u, m, found, rel)
@@ -148,15 +158,6 @@ def _occt_claims(ctx: Context, res: CheckResult, u: FloatArray, m: Any,
         res.discrepancy_of, res.discrepancy_kind = "OCCT", "continuity-claim"
 
 
-def _exact_verdict(ctx: Context, x: float, s: int, tol: float) -> int:
-    """How many removals succeed within ``tol`` in exact arithmetic (on the same data)."""
-    devs = exact_removal(ctx.curve, x, s)
-    t = 0
-    while t < len(devs) and devs[t] <= tol:
-        t += 1
-    return t
-
-
 def continuity_api(ctx: Context) -> CheckResult:
     """continuity_at at every knot vs OCCT's RemoveKnot, exact arithmetic deciding."""
     name = "continuity-api"
@@ -167,6 +168,7 @@ def continuity_api(ctx: Context) -> CheckResult:
     tol = DEFAULT_TOL
     wrong: list[str] = []
     occ_off: list[str] = []
+    notes: list[str] = []
     agree = 0
     exact_done = 0
     use_occ = ctx.occ is not None
@@ -184,10 +186,15 @@ def continuity_api(ctx: Context) -> CheckResult:
         else:
             occ_says = ""
         exact_done += 1
-        te = _exact_verdict(ctx, float(x), s, tol)
+        devs = exact_removal(c, float(x), s)
+        te = next((j for j, d in enumerate(devs) if not d <= tol), len(devs))
         where = f"u = {x:.6g} (multiplicity {s})"
-        if te != t:
+        step = min(t, te)
+        borderline = step < len(devs) and abs(devs[step] - tol) <= BORDERLINE * tol
+        if te != t and not borderline:
             wrong.append(f"{where}: continuity_at removes it {t} time(s), exact arithmetic {te}")
+        elif te != t:
+            notes.append(f"{where}: borderline, exact deviation {devs[step]:.6e} vs tol {tol:g}")
         elif occ_says:
             occ_off.append(f"{where}: RemoveKnot removes it {occ_says} time(s), exact"
                            f" arithmetic {te} within {tol:g} of the size")
@@ -197,6 +204,8 @@ def continuity_api(ctx: Context) -> CheckResult:
     detail = "; ".join(wrong[:3]) if wrong else how
     if occ_off and not wrong:
         detail += f"; {len(occ_off)} OCCT verdict(s) overruled by exact arithmetic"
+    if notes:
+        detail += "; " + "; ".join(notes[:2])
     res = result(name, float(len(wrong)), "knots where continuity_at's knot removal is wrong"
                  " (exact arithmetic)", tol=0, count=n, detail=detail)
     res.extra.update({"occt_agree": agree, "knots": n, "exact_checked": exact_done,

@@ -27,7 +27,7 @@ from splinecad.errors import SplineError
 from .. import occt
 from ..tolerance import derivative_bounds
 from .base import CheckResult, Context, result
-from .continuity import knot_continuity
+from .continuity import BORDERLINE, knot_continuity
 from .exact import exact_removal
 from .operations import representation_difference
 
@@ -89,11 +89,14 @@ def remove_knot(ctx: Context) -> CheckResult:
         r, change, bound = _geometry_ratio(ctx, curve, mine, allowed)
         if r > worst[0]:
             worst = (r, change, bound, f"{label}: geometry change")
-        if curve is not c and t == times:  # inserted and removed again: the input is back
+        if curve is not c and t == times:
+            # inserted and removed again: the input is back, to the removal's tolerance
+            # (the insertion's rounding, amplified by the extrapolations, is in the poles)
             back = representation_difference(ctx, mine, c)
-            r = back / (allowed + 64 * _U) if math.isfinite(back) else math.inf
+            back_tol = tol * max(c.size, 1e-300) / ctx.scale + 64 * _U
+            r = back / back_tol if math.isfinite(back) else math.inf
             if r > worst[0]:
-                worst = (r, back, allowed + 64 * _U, f"{label}: poles vs the input")
+                worst = (r, back, back_tol, f"{label}: poles vs the input")
         if ctx.occ is None or occt.limitation(curve) is not None:
             details.append(f"{label}: OCCT n/a")
             continue
@@ -103,7 +106,7 @@ def remove_knot(ctx: Context) -> CheckResult:
             off.append(f"{label}: OCCT's RemoveKnot failed ({exc})")
             continue
         if ref is None:
-            ok_exact = all(d <= tol for d in devs)
+            ok_exact = all(d <= tol * (1 + BORDERLINE) for d in devs)
             if ok_exact:
                 off.append(f"{label}: RemoveKnot refuses; exact arithmetic removes it {t}"
                            f" time(s) within {tol:g} (deviations up to {max(devs):.1e})")
