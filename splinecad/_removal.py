@@ -7,33 +7,34 @@ is, within a tolerance, a spline on the knot vector with ``t`` fewer copies of
 polynomial).  So the number of removable copies is also the definition of
 parametric continuity that :mod:`splinecad.continuity` reports.
 
-The algorithm works on the homogeneous control points ``(w P, w)`` (``w = 1``
-for a non-rational curve) in normalised coordinates: the control points are
-re-centred on their bounding box's centre and divided by the curve's size
-``L`` (the box's diagonal), so the verdict does not depend on where the curve
-lies, how large it is, how its parameter is scaled, or a common factor of
-the weights.  Each removal step solves for the new control points from both
-ends of the affected range and compares the two solutions where they meet
-(A5.8); the knot is removable when their distance is at most the NURBS
-Book's weighted tolerance ``TOL = d w_min / (1 + max |P|)`` with ``d`` the
-allowed deviation in normalised units.  The *deviation* reported is that
-distance scaled back, ``distance (1 + max |P|) / w_min``: a bound of how far
-the removal moves the curve, relative to its size (for a non-rational curve
-simply the distance).
+The algorithm works on the homogeneous control points ``(w (P - c), w)``
+(``w = 1`` for a non-rational curve), re-centred on the control polygon's
+bounding-box centre c, and measures in units of the curve's size ``L`` (the
+box's diagonal), so the verdict does not depend on where the curve lies, how
+large it is, how its parameter is scaled, or a common factor of the weights.
+Each removal step solves for the new control points from both ends of the
+affected range and compares the two solutions where they meet (A5.8); the
+*deviation* of a step is their distance over ``L``, for a rational curve
+times The NURBS Book's weight factor ``(1 + max |P - c| / L) / w_min`` (its
+weighted tolerance ``TOL = d w_min / (1 + max |P|)`` read the other way): a
+bound of how far the removal moves the curve, relative to its size.
 
-The test is strict: each step's deviation, computed in float64 on the
-centred points, against ``tol``.  So the verdict flips where the deviation
-crosses ``tol``, it is exactly the same for a curve moved, scaled or
-reparametrised by factors that keep its data exact (powers of two), and it
-agrees with OpenCASCADE's ``RemoveKnot`` (which tests the same reverse de Boor
-scheme).  The deviation is that of the double data: a knot inserted by float
-arithmetic carries the insertion's rounding, about ``u max |P|`` (relative
-to the size: ulps of how far the curve lies from the origin), which the
-extrapolations ``(P_i - (1 - alpha) T) / alpha`` amplify by up to ``1 /
-alpha`` per step.  Next to a much shorter span, at degree 10 close to a
-span's end, or a million sizes from the origin, that can exceed 1e-12 of the
-size; such a knot is then, correctly for its data, not removable at that
-``tol`` (``deviation`` says by how much).
+The test is strict: each step's deviation against ``tol``, computed in
+extended precision (``numpy.longdouble``, 64-bit significands on x86: the
+extrapolations amplify the arithmetic's rounding as much as the data's, and
+the verdict should be the data's, as exact arithmetic gives it).  So the
+verdict flips where the deviation crosses ``tol``, it is exactly the same for
+a curve moved, scaled or reparametrised by factors that keep its data exact
+(powers of two), and it agrees with OpenCASCADE's ``RemoveKnot`` (which tests
+the same reverse de Boor scheme) except within a few ulps of ``tol``.  The
+deviation is that of the double data: a knot inserted by float arithmetic
+carries the insertion's rounding, about ``u max |P|`` (relative to the size:
+ulps of how far the curve lies from the origin), which the extrapolations
+``(P_i - (1 - alpha) T) / alpha`` amplify by up to ``1 / alpha`` per step.
+Next to a much shorter span, at degree 10 close to a span's end, or a million
+sizes from the origin, that can exceed 1e-12 of the size; such a knot is
+then, correctly for its data, not removable at that ``tol`` (``deviation``
+says by how much).
 
 A closed curve is handled on a window of its periodically extended
 (bi-infinite) knots and control points around the knot.

@@ -16,6 +16,7 @@ import pytest
 
 from splinecad.cli import EXIT_INTERRUPTED, main
 from validation import console, occt, runner
+from validation.checks import CHECKS
 from validation.progress import Progress
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -55,7 +56,8 @@ def test_verdict_fits_100_columns_with_a_legend(tmp_path: Path, monkeypatch: pyt
     assert max(len(line) for line in fixed) <= 100, max(fixed, key=len)
     assert any(line.startswith("Legend: a cell is the worst relative figure") for line in lines)
     assert any(line.startswith("Columns: ") and "rand eval-random" in line for line in lines)
-    assert lines[0].split()[0] == "category" and len(lines[0].split()) == 16  # every check
+    assert lines[0].split()[0] == "category"
+    assert len(lines[0].split()) == len(CHECKS) + 1  # every check
     assert any(line.startswith("PASS: every check result is within tolerance") for line in lines)
     assert lines[-1] == f"report: {tmp_path / 'r'}/report.html"
 

@@ -23,6 +23,7 @@ from splinecad.errors import (
     SplineError,
     TangentError,
 )
+from validation.tolerance import derivative_bounds
 
 pytest.importorskip("OCP")
 from splinecad import occ  # noqa: E402
@@ -191,14 +192,18 @@ def _check_agreement(c: BSplineCurve, t: np.ndarray, side: str = "right", nd: in
     keep = list(range(nd + 1)) if orders is None else list(orders)
     ours, theirs = ours[:, keep], theirs[:, keep]
     scales = np.array(derivative_scales(c, nd))[keep]
-    err = np.abs(ours - theirs).max(axis=-1) / scales  # (len(t), len(keep))
-    bad = np.flatnonzero((err > 1e-12).any(axis=1))
-    worst = bad[np.argsort(err[bad].max(axis=1))[-3:]]  # the three worst decide
+    # condition-aware bounds (validation.tolerance): where the two differ beyond them,
+    # exact arithmetic at the three worst parameters decides
+    bound = derivative_bounds(c, t, nd, side)[:, keep]  # type: ignore[arg-type]
+    diff = np.linalg.norm(ours - theirs, axis=-1)
+    ratio = diff / np.where(bound > 0, bound, np.inf)
+    bad = np.flatnonzero((ratio > 1).any(axis=1))
+    worst = bad[np.argsort(ratio[bad].max(axis=1))[-3:]]  # the three worst decide
     for j in worst:
         exact = exact_derivatives(c, float(t[j]), nd, side)[keep]
-        mine = np.abs(ours[j] - exact).max(axis=-1) / scales
+        mine = np.linalg.norm(ours[j] - exact, axis=-1)
         occt = np.abs(theirs[j] - exact).max(axis=-1) / scales
-        assert (mine <= 1e-12).all(), (t[j], mine, occt, c)
+        assert (mine <= bound[j]).all(), (t[j], mine, bound[j], occt, c)
         assert (occt <= OCCT_WORST).all(), (t[j], mine, occt, c)
 
 

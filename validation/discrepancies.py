@@ -50,6 +50,13 @@ KINDS: dict[str, Kind] = {k.name: k for k in (
          "Knot insertion and degree elevation must keep the geometry; OCCT's result is"
          " farther from the exact input curve than the tolerance (or has invalid poles),"
          " splinecad's is not."),
+    Kind("remove-knot", "OCCT's RemoveKnot refuses (or moves the curve) where the knot is"
+         " removable",
+         "Geom_BSplineCurve::RemoveKnot(index, M, tol) with splinecad's tolerance refuses a"
+         " removal that Tiller's algorithm (The NURBS Book A5.8) in exact arithmetic on the"
+         " same doubles performs within it -- typically taking every copy of a knot of"
+         " multiplicity degree - 1 out of a refined curve -- or its result moves the curve by"
+         " more than the tolerance."),
     Kind("periodic-interpolation", "OCCT's periodic interpolation is only C1 at the seam",
          "GeomAPI_Interpolate(periodic=True) builds a cubic with seam multiplicity 2, so"
          " D2 jumps at the seam (cadquery issue #1818); the C2 periodic interpolant is the"
@@ -58,7 +65,8 @@ KINDS: dict[str, Kind] = {k.name: k for k in (
 
 _BY_CHECK = {"eval-random": "evaluation", "eval-knots": "evaluation",
              "continuity": "continuity-claim", "insert-knot": "operation",
-             "elevate-degree": "operation", "interpolation": "periodic-interpolation"}
+             "elevate-degree": "operation", "interpolation": "periodic-interpolation",
+             "continuity-api": "remove-knot", "remove-knot": "remove-knot"}
 
 
 def kind_of(result: dict[str, Any]) -> str:
