@@ -42,7 +42,7 @@ def _de_boor(knots: list[Fraction], pts: list[Vec], q: int, u: Fraction, side: s
         for j in range(q, r - 1, -1):
             i = j + s - q
             den = knots[i + q - r + 1] - knots[i]
-            al = (u - knots[i]) / den if den else Fraction(0)
+            al = (u - knots[i]) / den if den else den  # (0 of the field: den == 0)
             d[j] = [(1 - al) * a + al * b for a, b in zip(d[j - 1], d[j])]
     return d[q]
 
@@ -54,7 +54,7 @@ def _polynomial_derivatives(knots: list[Fraction], pts: list[Vec], p: int, u: Fr
     dim = len(pts[0])
     for _ in range(n + 1):
         if q < 0:
-            out.append([Fraction(0)] * dim)
+            out.append([u - u] * dim)
             continue
         out.append(_de_boor(kk, pp, q, u, side))
         if q == 0:
@@ -63,7 +63,7 @@ def _polynomial_derivatives(knots: list[Fraction], pts: list[Vec], p: int, u: Fr
         nxt = []
         for i in range(len(pp) - 1):
             den = kk[i + q + 1] - kk[i + 1]
-            nxt.append([q * (b - a) / den if den else Fraction(0)
+            nxt.append([q * (b - a) / den if den else den
                         for a, b in zip(pp[i], pp[i + 1])])
         pp, kk, q = nxt, kk[1:-1], q - 1
     return out
