@@ -2,7 +2,9 @@
 
 ``splinecad validate`` runs the validation battery (every case category through
 every check, cross-checked against OpenCASCADE) and writes a report folder;
-``splinecad validate FILE.step [...]`` audits the B-spline curves of STEP files.
+``splinecad validate FILE.step [...]`` audits the B-spline curves of STEP files;
+``splinecad validate PATH... --scheduler ADDRESS`` (or ``--out DIR`` for an embedded
+cluster) audits a whole corpus on Dask into Parquet (:mod:`validation.corpus`).
 Exit codes: 0 when everything passed, 1 when a check failed (or a file could not
 be audited), 2 for a usage error or an unwritable report folder.
 
@@ -42,6 +44,21 @@ def build_parser() -> argparse.ArgumentParser:
     val.add_argument("--no-progress", action="store_true", help="no progress bar")
     val.add_argument("--no-pictures", action="store_true", help="skip the report's pictures")
     val.add_argument("--list-categories", action="store_true", help="list categories and exit")
+    corpus = val.add_argument_group(
+        "corpus audit (Dask cluster, Parquet results; needs splinecad[scale])",
+        "With any of these, folders and files are audited as tasks on a Dask cluster (an "
+        "embedded one of --jobs processes without --scheduler) and the results and the "
+        "corpus report go to --out.")
+    corpus.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                        help="address of a running Dask scheduler, e.g. tcp://host:8786")
+    corpus.add_argument("--out", metavar="DIR", default=None,
+                        help="results folder (Parquet and report; default ./corpus-results)")
+    corpus.add_argument("--files-from", metavar="LIST", default=None,
+                        help="a file with one path per line ('-': standard input)")
+    corpus.add_argument("--resume", action="store_true",
+                        help="skip files whose results are already in --out")
+    corpus.add_argument("--time-limit", type=float, default=600.0, metavar="SECONDS",
+                        help="time limit of one file's audit (default 600; 0: none)")
     return parser
 
 
@@ -69,6 +86,12 @@ def main(argv: list[str] | None = None) -> int:
 
             print("\n".join(CATEGORIES))
             return 0
+        from validation.corpus.cli import wants_corpus
+
+        if wants_corpus(args):
+            from validation.corpus.cli import run as run_corpus
+
+            return run_corpus(args)
         if args.files:
             from validation.audit import validate_files
 

@@ -1,0 +1,1 @@
+"""Corpus audit (issue 13)."""
