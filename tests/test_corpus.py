@@ -17,7 +17,6 @@ import shutil
 import signal
 import subprocess
 import sys
-import textwrap
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -251,15 +250,15 @@ def test_crash_retried_then_recorded_and_timeout(client: Client, base_step: Path
     files = _copies(base_step, tmp_path / "c", ["crash_1.step", "hang_1.step", "ok_1.step",
                                                 "ok_2.step", "ok_3.step"])
     out = tmp_path / "out"
-    summary = run_corpus(files, out=out, client=client, time_limit=4.0, audit=FAULTY)
+    summary = run_corpus(files, out=out, client=client, time_limit=2.5, audit=FAULTY)
     by_name = {Path(r["file"]).name: r for r in _stored(out)[0]}
     assert summary.files == 5
     crash = by_name["crash_1.step"]
     assert crash["status"] == "crashed" and crash["attempts"] == 2
     assert "SIGSEGV" in crash["reason"], crash["reason"]
     hang = by_name["hang_1.step"]
-    assert hang["status"] == "timeout" and "4 s" in hang["reason"]
-    assert 4.0 <= hang["task_seconds"] < 60
+    assert hang["status"] == "timeout" and "2.5 s" in hang["reason"]
+    assert 2.5 <= hang["task_seconds"] < 60
     assert [by_name[f"ok_{i}.step"]["status"] for i in (1, 2, 3)] == ["ok"] * 3
 
 
@@ -351,7 +350,8 @@ def test_cli_with_scheduler_writes_store_and_report(cluster: str, base_step: Pat
     unreachable = subprocess.run(
         [sys.executable, "-m", "splinecad.cli", "validate", str(folder), "--scheduler",
          "tcp://127.0.0.1:9", "--out", str(tmp_path / "none")], capture_output=True, text=True,
-        timeout=120, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+        timeout=120, env=dict(os.environ, PYTHONPATH=str(ROOT),
+                              DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT="2s"))
     assert unreachable.returncode == 2 and "scheduler" in unreachable.stderr
 
 

@@ -151,10 +151,14 @@ class AuditChild:
     audit : str
         The audit function, ``"module:function"``, called as ``fn(path)`` (with
         ``isolate=False`` when it takes that argument: the child is the isolation).
+    warm : bool
+        Audit a small generated file first (imports OCCT, loads the numba kernels),
+        so that the first real file costs no more than the others.
     """
 
-    def __init__(self, audit: str = DEFAULT_AUDIT) -> None:
+    def __init__(self, audit: str = DEFAULT_AUDIT, *, warm: bool = True) -> None:
         self.audit = audit
+        self.warm = warm
         self.proc: subprocess.Popen[bytes] | None = None
         self.warm_seconds: float | None = None
         self._to = self._from = -1
@@ -169,7 +173,7 @@ class AuditChild:
         p_read, c_write = os.pipe()
         err = tempfile.TemporaryFile()
         cmd = [sys.executable, "-m", "validation.corpus.child", str(c_read), str(c_write),
-               self.audit, str(os.getpid())]
+               self.audit, str(os.getpid()), "warm" if self.warm else "cold"]
 
         def popen() -> subprocess.Popen[bytes]:
             return subprocess.Popen(cmd, pass_fds=(c_read, c_write), stdin=subprocess.DEVNULL,
@@ -231,7 +235,7 @@ class AuditChild:
         self._ready = True
 
     def call(self, command: str, arg: Any, timeout: float | None) -> Any:
-        """Run ``command`` ("audit" or "picture") on ``arg``; the result or the child's error.
+        """Run ``command`` ("audit" or "pictures") on ``arg``; the result or the child's error.
 
         Raises :class:`ChildTimeout` (the child is killed) after ``timeout`` seconds
         and :class:`ChildDied` when the process dies; the next call starts a new one.
@@ -335,8 +339,19 @@ def _warm(audit: Callable[[str], Any]) -> float:
     return time.perf_counter() - t0
 
 
-def picture(arg: dict[str, Any]) -> bytes:
-    """A PNG of one curve of a STEP file (``arg``: path, index, title)."""
+def pictures(arg: dict[str, Any]) -> list[bytes | None]:
+    """PNGs of curves of one STEP file, read once (``arg``: path, items [(index, title)])."""
+    from validation import occt
+
+    curves = occt.read_step_curves(arg["path"])
+    out: list[bytes | None] = []
+    for index, title in arg["items"]:
+        out.append(picture(curves[index], title) if 0 <= index < len(curves) else None)
+    return out
+
+
+def picture(c: Any, title: str) -> bytes:
+    """A PNG of one curve: its xy, xz and yz projections with poles and knots."""
     import io
 
     import matplotlib
@@ -345,10 +360,6 @@ def picture(arg: dict[str, Any]) -> bytes:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from validation import occt
-
-    curves = occt.read_step_curves(arg["path"])
-    c = curves[int(arg["index"])]
     lo, hi = c.domain
     t = np.linspace(lo, hi, 400)
     pts = np.asarray(c(t), dtype=float)
@@ -370,7 +381,7 @@ def picture(arg: dict[str, Any]) -> bytes:
         ax.set_aspect("equal", adjustable="datalim")
         ax.tick_params(labelsize=7)
     axes[0].legend(fontsize=7)
-    fig.suptitle(str(arg.get("title", ""))[:120], fontsize=9)
+    fig.suptitle(str(title)[:140], fontsize=9)
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=80)
@@ -379,25 +390,28 @@ def picture(arg: dict[str, Any]) -> bytes:
 
 
 def main(argv: list[str]) -> int:
-    """The child's loop: ``python -m validation.corpus.child READ_FD WRITE_FD AUDIT PARENT``."""
+    """The child's loop: ``python -m validation.corpus.child RFD WFD AUDIT PARENT warm|cold``."""
     rfd, wfd, spec, parent = int(argv[0]), int(argv[1]), argv[2], int(argv[3])
     _die_with_parent(parent)
     faulthandler.enable()
     try:
         audit = load_audit(spec)
-        warm = _warm(audit)
+        warm = _warm(audit) if argv[4:] == ["warm"] else 0.0
     except BaseException as exc:
         _send(wfd, ("error", f"{type(exc).__name__}: {exc}"))
         return 1
     _send(wfd, ("ready", {"warm": warm, "pid": os.getpid()}))
-    commands: dict[str, Callable[[Any], Any]] = {"audit": audit, "picture": picture}
+    commands: dict[str, Callable[[Any], Any]] = {"audit": audit, "pictures": pictures}
     while True:
         try:
             command, arg = _recv(rfd)
         except EOFError:
             return 0
+        cpu = time.process_time()
         try:
             result = commands[command](arg)
+            if command == "audit" and isinstance(result, dict):
+                result["cpu_seconds"] = time.process_time() - cpu
         except Exception as exc:
             _send(wfd, ("exc", f"{type(exc).__name__}: {exc}"))
         else:

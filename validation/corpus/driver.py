@@ -109,8 +109,9 @@ def connect(scheduler: str | None = None, workers: int | None = None) -> tuple[A
     from distributed import Client, LocalCluster
 
     if scheduler:
-        try:
-            return Client(scheduler, timeout="30s"), None
+        try:  # how long to keep trying: Dask's connect timeout (default 30 s)
+            timeout = dask.config.get("distributed.comm.timeouts.connect", "30s")
+            return Client(scheduler, timeout=timeout), None
         except (OSError, TimeoutError) as exc:
             raise CorpusError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
     n = workers or max(1, os.cpu_count() or 1)

@@ -272,26 +272,33 @@ def _charts(agg: dict[str, Any], folder: Path) -> list[str]:
 
 
 def _pictures(agg: dict[str, Any], folder: Path, limit: float) -> None:
+    """Draw the worst curves in a fresh process (reading a STEP file goes through OCCT)."""
     from .child import AuditChild, ChildDied, ChildTimeout
 
-    child: AuditChild | None = None
+    chosen = list(enumerate(agg["worst_curves"][:PICTURES]))
+    if not chosen:
+        return
+    by_file: dict[str, list[tuple[int, dict[str, Any]]]] = {}
+    for k, c in chosen:
+        by_file.setdefault(c["file"], []).append((k, c))
+    child = AuditChild(warm=False)
     try:
-        for k, c in enumerate(agg["worst_curves"][:PICTURES]):
-            if child is None:
-                child = AuditChild()
-            title = f"{Path(c['file']).name} curve {c['index']}" + (
-                f" ({c['entity']})" if c.get("entity") else "")
+        for path, items in by_file.items():
+            titles = [(c["index"], f"{Path(path).name} curve {c['index']}"
+                       + (f" ({c['entity']})" if c.get("entity") else "")
+                       + f": worst agreement {_fmt(c['worst_agreement'])}, kernel "
+                       f"{c['kernel']}") for _, c in items]
             try:
-                png = child.call("picture", {"path": c["file"], "index": c["index"],
-                                             "title": title}, limit)
+                pngs = child.call("pictures", {"path": path, "items": titles}, limit)
             except (ChildTimeout, ChildDied, RuntimeError):
                 continue
-            name = f"worst_curve_{k}.png"
-            (folder / name).write_bytes(png)
-            c["picture"] = name
+            for (k, c), png in zip(items, pngs):
+                if png:
+                    name = f"worst_curve_{k}.png"
+                    (folder / name).write_bytes(png)
+                    c["picture"] = name
     finally:
-        if child is not None:
-            child.close()
+        child.close()
 
 
 def _fmt(x: Any) -> str:

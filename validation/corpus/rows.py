@@ -35,8 +35,8 @@ from typing import Any
 
 FILE_COLUMNS = ["file_id", "file", "name", "size_bytes", "exporter", "exporter_family",
                 "status", "quality", "kernel", "reason", "curves", "failed_curves",
-                "warned_curves", "worst_agreement", "seconds", "task_seconds", "attempts",
-                "worker"]
+                "warned_curves", "worst_agreement", "seconds", "cpu_seconds", "task_seconds",
+                "attempts", "worker"]
 CURVE_COLUMNS = ["file_id", "file", "index", "entity", "degree", "poles", "rational", "form",
                  "periodic", "knots", "multiplicities", "continuity_expected",
                  "continuity_measured", "continuity_deficit", "domain_lo", "domain_hi", "size",
@@ -144,6 +144,7 @@ def audit_rows(entry: dict[str, Any], *, size_bytes: int | None = None, exporter
         "failed_curves": sum(c["status"] != "ok" for c in curves),
         "warned_curves": sum(bool(c["warnings"]) for c in curves),
         "worst_agreement": worst, "seconds": _float(entry.get("seconds")),
+        "cpu_seconds": _float(entry.get("cpu_seconds")),
         "task_seconds": task_seconds, "attempts": attempts, "worker": worker,
     }
     return row, curves

@@ -45,7 +45,8 @@ def _schemas() -> tuple[pa.Schema, pa.Schema]:
         ("status", pa.string()), ("quality", pa.string()), ("kernel", pa.string()),
         ("reason", pa.string()), ("curves", pa.int32()), ("failed_curves", pa.int32()),
         ("warned_curves", pa.int32()), ("worst_agreement", pa.float64()),
-        ("seconds", pa.float64()), ("task_seconds", pa.float64()), ("attempts", pa.int8()),
+        ("seconds", pa.float64()), ("cpu_seconds", pa.float64()),
+        ("task_seconds", pa.float64()), ("attempts", pa.int8()),
         ("worker", pa.string()), ("finished", pa.timestamp("s", tz="UTC")),
     ])
     ints = pa.list_(pa.int16())

@@ -114,20 +114,6 @@ def audit_task(path: str, time_limit: float | None, audit: str = DEFAULT_AUDIT,
     return audit_rows(entry, task_seconds=time.perf_counter() - t0, attempts=attempts, **meta)
 
 
-def picture_task(path: str, index: int, title: str, time_limit: float | None = 120.0,
-                 audit: str = DEFAULT_AUDIT) -> bytes | None:
-    """A PNG of curve ``index`` of ``path``, drawn in a warm child (None when it fails)."""
-    child = _acquire(audit)
-    try:
-        result = child.call("picture", {"path": path, "index": index, "title": title},
-                            time_limit)
-        return result if isinstance(result, bytes) else None
-    except (ChildTimeout, ChildDied, RuntimeError):
-        return None
-    finally:
-        _release(child)
-
-
 def worker_info() -> dict[str, Any]:
     """Memory of this worker process and its audit processes (bytes), for the cost model."""
     import psutil
