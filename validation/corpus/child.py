@@ -38,6 +38,10 @@ from typing import Any
 DEFAULT_AUDIT = "validation.audit:audit_file"
 #: How long a new child may take to import and warm up before it is declared broken.
 WARM_LIMIT = 600.0
+#: A child is replaced after this many files, or when its resident memory passes RSS_LIMIT
+#: bytes after a file (what OCCT or a huge file leaves behind does not accumulate).
+RECYCLE_FILES = 1000
+RSS_LIMIT = 4 << 30
 
 _LEN = struct.Struct("<Q")
 
@@ -164,6 +168,7 @@ class AuditChild:
         self._to = self._from = -1
         self._err: Any = None
         self._ready = False
+        self.calls = 0
         self.start()
 
     def start(self) -> None:
@@ -186,10 +191,26 @@ class AuditChild:
             os.close(c_read)
             os.close(c_write)
         self._to, self._from, self._err, self._ready = p_write, p_read, err, False
+        self.calls = 0
 
     @property
     def alive(self) -> bool:
         return self.proc is not None and self.proc.poll() is None
+
+    def rss(self) -> int:
+        """Resident memory of the process in bytes (0 when unknown or not running)."""
+        if not self.alive:
+            return 0
+        assert self.proc is not None
+        try:
+            with open(f"/proc/{self.proc.pid}/statm") as fh:
+                return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+        except (OSError, ValueError, IndexError):
+            return 0
+
+    def worn_out(self) -> bool:
+        """True when the process should be replaced (see RECYCLE_FILES and RSS_LIMIT)."""
+        return self.calls >= RECYCLE_FILES or self.rss() > RSS_LIMIT
 
     def _died(self) -> ChildDied:
         assert self.proc is not None
@@ -245,6 +266,7 @@ class AuditChild:
             self.start()
         self._wait_ready()
         deadline = None if timeout is None else time.monotonic() + timeout
+        self.calls += 1
         try:
             _send(self._to, (command, arg))
             kind, value = _recv(self._from, deadline)

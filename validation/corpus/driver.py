@@ -43,6 +43,9 @@ from .store import CorpusError, CorpusStore
 #: Default time limit of one file's audit, seconds.
 TIME_LIMIT = 600.0
 
+#: How long to wait for the first worker of a cluster, seconds.
+WORKER_WAIT = 300.0
+
 #: Scheduler settings of the embedded cluster (see the module's description).
 LOCAL_CONFIG = {"distributed.scheduler.allowed-failures": 1,
                 "distributed.scheduler.worker-saturation": 1.0}
@@ -174,10 +177,24 @@ def run_corpus(paths: Iterable[str | os.PathLike[str]] = (), *, out: str | os.Pa
     pending: dict[str, tuple[str, Any]] = {}
     try:
         client.register_plugin(WarmAuditPlugin(audit))
-        info = client.scheduler_info(n_workers=-1)["workers"]
-        summary.workers = len(info)
-        summary.threads = sum(w.get("nthreads", 1) for w in info.values()) or 1
-        window = max(2 * summary.threads, 4)
+        try:
+            client.wait_for_workers(1, timeout=WORKER_WAIT)
+        except TimeoutError:
+            raise CorpusError(f"no Dask worker joined the scheduler within {WORKER_WAIT:.0f} s"
+                              ) from None
+        window = 4
+        checked = -1.0
+
+        def size_window() -> None:
+            # two files per worker thread in flight; workers may come and go
+            nonlocal window, checked
+            if time.monotonic() - checked < 5.0:
+                return
+            checked = time.monotonic()
+            threads = client.nthreads()
+            summary.workers = max(summary.workers, len(threads))
+            summary.threads = max(summary.threads, sum(threads.values()))
+            window = max(2 * sum(threads.values()), 4)
         todo = _pending_paths(iter_files(paths, files_from), store, batch, summary)
         done_iter = as_completed()
         token = uuid.uuid4().hex[:8]
@@ -185,6 +202,7 @@ def run_corpus(paths: Iterable[str | os.PathLike[str]] = (), *, out: str | os.Pa
 
         def refill() -> None:
             nonlocal exhausted
+            size_window()
             while not exhausted and len(pending) < window:
                 chunk = next(todo, None)
                 if chunk is None:

@@ -145,7 +145,7 @@ def _curve_aggregates(out: str | os.PathLike[str]) -> dict[str, Any]:
     forms: Counter[str] = Counter()
     rational = 0
     warnings: Counter[str] = Counter()
-    worst = _Top(WORST_CURVES)
+    worst = _Top(WORST_CURVES * 4)
     n = 0
     cols = ["file", "index", "entity", "degree", "poles", "rational", "form", "multiplicities",
             "continuity_measured", "continuity_expected", "worst_agreement", "tolerance",
@@ -215,8 +215,20 @@ def _curve_aggregates(out: str | os.PathLike[str]) -> dict[str, Any]:
         "agreement_hist": {"0": int(agree[0]), **{f"1e{int(e)}": int(c) for e, c in
                                                   zip(AGREE_BINS, agree[1:])}},
         "warning_kinds": dict(warnings.most_common(15)),
-        "worst_curves": worst.items(),
+        "worst_curves": _spread(worst.items(), WORST_CURVES, per_file=2),
     }
+
+
+def _spread(items: list[dict[str, Any]], k: int, per_file: int) -> list[dict[str, Any]]:
+    """The first ``k`` items, at most ``per_file`` from one file (then the rest in order)."""
+    chosen: list[dict[str, Any]] = []
+    seen: Counter[str] = Counter()
+    for it in items:
+        if seen[it["file"]] < per_file:
+            chosen.append(it)
+            seen[it["file"]] += 1
+    rest = [it for it in items if not any(it is c for c in chosen)]
+    return (chosen + rest)[:k]
 
 
 # -- pictures and HTML ------------------------------------------------------------------------

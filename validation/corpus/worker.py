@@ -41,6 +41,8 @@ def _acquire(audit: str) -> AuditChild:
 
 
 def _release(child: AuditChild) -> None:
+    if child.alive and child.worn_out():
+        child.close()  # the next file starts a fresh one
     with _lock:
         _idle.setdefault(child.audit, []).append(child)
 
