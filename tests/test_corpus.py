@@ -160,6 +160,15 @@ def _stored(out: Path) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
 
 # -- without a cluster --------------------------------------------------------------------------
 
+@pytest.mark.parametrize("module", ["discover", "header", "rows"])
+def test_docstring_examples(module: str) -> None:
+    import doctest
+    import importlib
+
+    mod = importlib.import_module(f"validation.corpus.{module}")
+    result = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted > 0 and result.failed == 0
+
 def test_discovery_streams_folders_and_list_files(tmp_path: Path) -> None:
     (tmp_path / "a" / "b").mkdir(parents=True)
     for name in ["a/x.STEP", "a/b/y.stp", "a/b/skip.txt", "z.p21", "a/b/w.Step"]:

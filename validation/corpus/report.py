@@ -25,7 +25,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
 
-from .rows import STATUSES, VERDICTS
+from .rows import C_INF, STATUSES, VERDICTS
 from .store import CorpusError, curves_dataset, files_dataset, has_results
 
 #: Rows of the worst-files table and curves of the worst-curves table (with pictures).
@@ -39,11 +39,17 @@ _NUMBERS = re.compile(r"[-+]?\d[\d.,]*(e[-+]?\d+)?|\[[^\]]*\]|#\d+", re.IGNORECA
 _SEVERITY = {s: i for i, s in enumerate(STATUSES)}
 
 
+def _flat_ints(column: Any) -> np.ndarray:
+    """The values of a list<int> column, flattened, nulls as -2."""
+    flat = pc.list_flatten(column).fill_null(-2)
+    return np.asarray(flat.to_numpy(zero_copy_only=False), dtype=int)
+
+
 def _cont_class(measured: np.ndarray, degree: np.ndarray) -> np.ndarray:
     """Class labels of the measured continuity at interior knots."""
     out = np.empty(measured.shape, dtype=object)
     out[:] = "C3+"
-    out[measured >= degree] = "C-inf (removable knot)"
+    out[(measured >= degree) | (measured == C_INF)] = "C-inf (removable knot)"
     for k, name in [(-1, "gap (C-1)"), (0, "C0"), (1, "C1"), (2, "C2")]:
         out[(measured == k) & (measured < degree)] = name
     return out
@@ -148,8 +154,10 @@ def _curve_aggregates(out: str | os.PathLike[str]) -> dict[str, Any]:
     worst = _Top(WORST_CURVES * 4)
     n = 0
     cols = ["file", "index", "entity", "degree", "poles", "rational", "form", "multiplicities",
-            "continuity_measured", "continuity_expected", "worst_agreement", "tolerance",
-            "status", "quality", "kernel", "warnings"]
+            "continuity_measured", "continuity_expected", "continuity_geometric", "vs_occt",
+            "agreement_unit", "status", "quality", "kernel", "warnings"]
+    geometric: Counter[str] = Counter()
+    units: Counter[str] = Counter()
     for b in curves_dataset(out).to_batches(columns=cols, batch_size=65536):
         n += b.num_rows
         deg = np.asarray(b.column("degree").fill_null(0).to_numpy(), dtype=np.int64)
@@ -172,14 +180,17 @@ def _curve_aggregates(out: str | os.PathLike[str]) -> dict[str, Any]:
             inner_mult.update(values[~is_end].tolist())
             end_mult.update(values[is_end].tolist())
         meas = b.column("continuity_measured")
-        mv = np.asarray(pc.list_flatten(meas).to_numpy(zero_copy_only=False), dtype=int)
+        mv = _flat_ints(meas)
         if mv.size:
             parents = np.asarray(pc.list_parent_indices(meas).to_numpy(), dtype=int)
-            ev = np.asarray(pc.list_flatten(b.column("continuity_expected"))
-                            .to_numpy(zero_copy_only=False), dtype=int)
-            cont.update(_cont_class(mv, deg[parents]).tolist())
-            below += int(np.count_nonzero(mv < ev))
-        wa = np.asarray(b.column("worst_agreement").to_numpy(zero_copy_only=False), dtype=float)
+            ev = _flat_ints(b.column("continuity_expected"))
+            known = mv > -2
+            cont.update(_cont_class(mv[known], deg[parents][known]).tolist())
+            below += int(np.count_nonzero((mv < ev) & known & (ev > -2)))
+        gv = _flat_ints(b.column("continuity_geometric"))
+        geometric.update(f"G{g}" if g < C_INF else "G-inf" for g in gv[gv > -2].tolist())
+        units.update(u for u in b.column("agreement_unit").to_pylist() if u)
+        wa = np.asarray(b.column("vs_occt").to_numpy(zero_copy_only=False), dtype=float)
         fin = wa[np.isfinite(wa)]
         agree[0] += int(np.count_nonzero(fin == 0))
         pos = fin[fin > 0]
@@ -198,11 +209,11 @@ def _curve_aggregates(out: str | os.PathLike[str]) -> dict[str, Any]:
         bad = [i for i, s in enumerate(st) if s in ("fail", "error")][: WORST_CURVES * 2]
         for i in dict.fromkeys([*bad, *order.tolist()]):
             row = b.slice(i, 1).to_pylist()[0]
-            w = row["worst_agreement"]
+            w = row["vs_occt"]
             score = (int(row["kernel"] in ("fail", "error")), -1.0 if w is None else w)
             worst.push(score, {k: row[k] for k in ("file", "index", "entity", "degree", "poles",
-                                                   "rational", "form", "worst_agreement",
-                                                   "tolerance", "status", "kernel",
+                                                   "rational", "form", "vs_occt",
+                                                   "agreement_unit", "status", "kernel",
                                                    "quality", "warnings")})
     top = int(np.flatnonzero(degrees).max()) + 1 if degrees.any() else 0
     return {
@@ -212,6 +223,8 @@ def _curve_aggregates(out: str | os.PathLike[str]) -> dict[str, Any]:
         "interior_multiplicity_hist": {str(k): v for k, v in sorted(inner_mult.items())},
         "end_multiplicity_hist": {str(k): v for k, v in sorted(end_mult.items())},
         "continuity_hist": dict(sorted(cont.items())), "below_expected_continuity": below,
+        "geometric_hist": dict(sorted(geometric.items())),
+        "agreement_unit": units.most_common(1)[0][0] if units else "",
         "agreement_hist": {"0": int(agree[0]), **{f"1e{int(e)}": int(c) for e, c in
                                                   zip(AGREE_BINS, agree[1:])}},
         "warning_kinds": dict(warnings.most_common(15)),
@@ -257,9 +270,13 @@ def _charts(agg: dict[str, Any], folder: Path) -> list[str]:
          agg["interior_multiplicity_hist"], True),
         ("hist_continuity.png", "interior knots by measured continuity",
          agg["continuity_hist"], True),
-        ("hist_agreement.png", "curves by worst |splinecad - OCCT| (relative)",
+        ("hist_agreement.png", "curves by worst |splinecad - OCCT| "
+         + ("(x error bound)" if agg["agreement_unit"] == "bound" else "(relative)"),
          agg["agreement_hist"], True),
     ]
+    if agg.get("geometric_hist"):
+        specs.append(("hist_geometric.png", "interior knots and seams by measured G-continuity",
+                      agg["geometric_hist"], True))
     for name, title, data, log in specs:
         fig, ax = plt.subplots(figsize=(5, 3))
         _bar(ax, list(data), list(data.values()), title, log)
@@ -298,7 +315,7 @@ def _pictures(agg: dict[str, Any], folder: Path, limit: float) -> None:
         for path, items in by_file.items():
             titles = [(c["index"], f"{Path(path).name} curve {c['index']}"
                        + (f" ({c['entity']})" if c.get("entity") else "")
-                       + f": worst agreement {_fmt(c['worst_agreement'])}, kernel "
+                       + f": vs OCCT {_fmt(c['vs_occt'])}, kernel "
                        f"{c['kernel']}") for _, c in items]
             try:
                 pngs = child.call("pictures", {"path": path, "items": titles}, limit)
@@ -385,9 +402,9 @@ def write_report(out: str | os.PathLike[str], *, pictures: bool = True,
                       f["seconds"], f["reason"][:200]] for f in agg["worst_files"]]),
              f"<h2>Worst curves (at most {WORST_CURVES})</h2>",
              _table(["file", "curve", "entity", "degree", "poles", "form", "rational",
-                     "worst agreement", "tolerance", "kernel", "quality", "warnings"],
+                     "vs OCCT", "unit", "kernel", "quality", "warnings"],
                     [[c["file"], c["index"], c["entity"], c["degree"], c["poles"], c["form"],
-                      c["rational"], c["worst_agreement"], c["tolerance"], c["kernel"],
+                      c["rational"], c["vs_occt"], c["agreement_unit"], c["kernel"],
                       c["quality"], "; ".join(c["warnings"] or [])[:300]]
                      for c in agg["worst_curves"]])]
     parts.extend(f"<figure><img src='{c['picture']}'><figcaption>{esc(Path(c['file']).name)}"

@@ -23,6 +23,17 @@ Examples
 >>> f, cs = audit_rows(entry)
 >>> f["status"], f["curves"], f["quality"], f["kernel"], cs[0]["degree"], cs[0]["kernel"]
 ('ok', 1, 'ok', 'ok', 3, 'ok')
+>>> new = {"file": "/d/c.step", "status": "warn", "reason": "", "problems": [], "curves": [
+...     {"index": 0, "entity": 1144, "edges": [{"edge": 7}], "degree": 3, "poles": 4,
+...      "multiplicities": [4, 4], "form": "clamped", "status": "warn", "warnings": ["kink"],
+...      "quality": {"status": "warn", "errors": [], "knot_continuity": [
+...          {"expected": 2, "parametric": "inf", "geometric": 2}]},
+...      "kernel": {"status": "ok", "vs_occt": 0.03, "vs_scipy": 0.5}}]}
+>>> f, (c,) = audit_rows(new)
+>>> f["status"], f["quality"], f["kernel"], c["entity"], c["edges"], c["vs_occt"]
+('warn', 'warn', 'ok', '#1144', 1, 0.03)
+>>> c["continuity_measured"] == [C_INF], c["agreement_unit"]
+(True, 'bound')
 >>> failed_rows("/d/b.step", "crashed", "killed by SIGSEGV twice")[0]["status"]
 'crashed'
 """
@@ -34,18 +45,21 @@ import os
 from typing import Any
 
 FILE_COLUMNS = ["file_id", "file", "name", "size_bytes", "exporter", "exporter_family",
-                "status", "quality", "kernel", "reason", "curves", "failed_curves",
+                "status", "quality", "kernel", "reason", "problems", "curves", "failed_curves",
                 "warned_curves", "worst_agreement", "seconds", "cpu_seconds", "task_seconds",
                 "attempts", "worker"]
-CURVE_COLUMNS = ["file_id", "file", "index", "entity", "degree", "poles", "rational", "form",
-                 "periodic", "knots", "multiplicities", "continuity_expected",
-                 "continuity_measured", "continuity_deficit", "domain_lo", "domain_hi", "size",
-                 "worst_agreement", "agree_random", "agree_knots", "agree_scipy", "tolerance",
-                 "status", "quality", "kernel", "warnings"]
+CURVE_COLUMNS = ["file_id", "file", "index", "entity", "edges", "product", "degree", "poles",
+                 "rational", "form", "periodic", "knots", "multiplicities",
+                 "continuity_expected", "continuity_measured", "continuity_geometric",
+                 "continuity_deficit", "domain_lo", "domain_hi", "size", "vs_occt", "vs_scipy",
+                 "exact_splinecad", "exact_occt", "agreement_unit", "status", "quality",
+                 "kernel", "warnings"]
 
 #: File statuses, from best to worst.
-STATUSES = ["ok", "fail", "error", "timeout", "crashed"]
+STATUSES = ["ok", "warn", "fail", "error", "timeout", "crashed"]
 VERDICTS = ["ok", "warn", "fail", "error"]
+#: ``continuity_measured`` of a knot where both sides are the same polynomial (C-infinity).
+C_INF = 99
 
 
 def file_id(path: str) -> int:
@@ -70,7 +84,7 @@ def _verdict(value: Any, default: str) -> str:
         return default
     v = value.lower()
     return {"pass": "ok", "passed": "ok", "ok": "ok", "warn": "warn", "warning": "warn",
-            "n/a": "ok", "skip": "ok", "fail": "fail", "failed": "fail",
+            "n/a": "ok", "skip": "ok", "occt": "warn", "fail": "fail", "failed": "fail",
             "error": "error"}.get(v, default)
 
 
@@ -78,44 +92,86 @@ def _float(x: Any) -> float | None:
     return None if x is None else float(x)
 
 
+def _order(x: Any) -> int | None:
+    if x is None:
+        return None
+    if isinstance(x, str) or (isinstance(x, float) and x == float("inf")):
+        return C_INF if str(x).lower().startswith("inf") else None
+    return int(x)
+
+
+def _continuity(c: dict[str, Any]) -> tuple[list[Any], list[Any], list[Any]]:
+    """(expected, measured parametric, measured geometric) continuity per knot."""
+    if "continuity" in c:  # C^k measured from the jumps; k = degree means the same polynomial
+        rows = c["continuity"] or []
+        p = c.get("degree")
+        return ([_order(k.get("expected")) for k in rows],
+                [C_INF if p is not None and int(k["measured"]) >= p else _order(k["measured"])
+                 for k in rows], [None for _ in rows])
+    rows = (c.get("quality") or {}).get("knot_continuity") or [] \
+        if isinstance(c.get("quality"), dict) else []
+    return ([_order(k.get("expected")) for k in rows],
+            [_order(k.get("parametric", k.get("measured"))) for k in rows],
+            [_order(k.get("geometric")) for k in rows])
+
+
+def _agreement(c: dict[str, Any]) -> dict[str, Any]:
+    kern = c.get("kernel")
+    if isinstance(kern, dict):  # in units of the kernel's own error bound
+        return {"vs_occt": _float(kern.get("vs_occt")), "vs_scipy": _float(kern.get("vs_scipy")),
+                "exact_splinecad": _float(kern.get("exact_splinecad")),
+                "exact_occt": _float(kern.get("exact_occt")), "agreement_unit": "bound"}
+    checks = c.get("agreement") or {}
+    occ = [r.get("measured") for k, r in checks.items() if k != "eval_scipy"]
+    occ = [x for x in occ if x is not None]
+    return {"vs_occt": _float(max(occ)) if occ else _float(c.get("worst_agreement")),
+            "vs_scipy": _float((checks.get("eval_scipy") or {}).get("measured")),
+            "exact_splinecad": None, "exact_occt": None,
+            "agreement_unit": "relative" if checks else None}
+
+
 def curve_row(fid: int, path: str, c: dict[str, Any]) -> dict[str, Any]:
     """The store's row of one audited curve (``c`` is one of ``audit_file(...)["curves"]``)."""
     warnings = [str(w) for w in c.get("warnings", [])]
     status = str(c.get("status", "error"))
+    if isinstance(c.get("quality"), dict):
+        warnings += [f"error: {e}" for e in c["quality"].get("errors", [])
+                     if f"error: {e}" not in warnings]
     agreement = c.get("agreement") or {}
-    checks = [_verdict(r, "error") for r in agreement.values()]
     if status == "error":
         kernel = "error"
     elif "kernel" in c:
         kernel = _verdict(c["kernel"], "error")
     else:
+        checks = [_verdict(r, "error") for r in agreement.values()]
         kernel = "fail" if any(v in ("fail", "error") for v in checks) else "ok"
-    quality = (_verdict(c["quality"], "warn") if "quality" in c
-               else "warn" if warnings else "ok")
-    cont = c.get("continuity") or []
-    expected = [int(k["expected"]) for k in cont]
-    measured = [int(k["measured"]) for k in cont]
-    deficit = max((e - m for e, m in zip(expected, measured)), default=None)
+    if status == "error":
+        quality = "error"
+    elif "quality" in c:
+        quality = _verdict(c["quality"], "warn")
+    else:
+        quality = "warn" if warnings else "ok"
+    expected, measured, geometric = _continuity(c)
+    deficit = max((e - m for e, m in zip(expected, measured) if e is not None and m is not None),
+                  default=None)
     domain = c.get("domain") or [None, None]
     entity = c.get("entity", c.get("entity_id"))
     return {
         "file_id": fid, "file": path, "index": int(c.get("index", -1)),
-        "entity": None if entity is None else str(entity),
+        "entity": None if entity is None else f"#{entity}" if isinstance(entity, int)
+        else str(entity),
+        "edges": None if "edges" not in c else len(c["edges"] or []),
+        "product": None if not c.get("product") else str(c["product"]),
         "degree": c.get("degree"), "poles": c.get("poles"), "rational": c.get("rational"),
         "form": c.get("form"), "periodic": None if "form" not in c else c["form"] == "periodic",
         "knots": None if "knots" not in c else len(c["knots"]),
         "multiplicities": c.get("multiplicities"),
         "continuity_expected": expected, "continuity_measured": measured,
-        "continuity_deficit": deficit,
+        "continuity_geometric": geometric, "continuity_deficit": deficit,
         "domain_lo": _float(domain[0]), "domain_hi": _float(domain[1]),
-        "size": _float(c.get("size")),
-        "worst_agreement": _float(c.get("worst_agreement")),
-        "agree_random": _float((agreement.get("eval_random") or {}).get("measured")),
-        "agree_knots": _float((agreement.get("eval_knots") or {}).get("measured")),
-        "agree_scipy": _float((agreement.get("eval_scipy") or {}).get("measured")),
-        "tolerance": _float(max((r.get("tolerance") or 0.0 for r in agreement.values()),
-                                default=None)),
-        "status": status, "quality": quality, "kernel": kernel, "warnings": warnings,
+        "size": _float(c.get("size")), **_agreement(c),
+        "status": status, "quality": quality, "kernel": kernel,
+        "warnings": warnings,
     }
 
 
@@ -128,20 +184,19 @@ def audit_rows(entry: dict[str, Any], *, size_bytes: int | None = None, exporter
     curves = [curve_row(fid, path, c) for c in entry.get("curves", [])]
     status = str(entry.get("status", "error"))
     if status not in STATUSES:
-        status = "fail" if status in ("failed", "warn") else "error"
+        status = "fail" if status == "failed" else "error"
     if status == "error":
         quality = kernel = "error"
     else:
         quality = _verdict(entry.get("quality"), _worst([c["quality"] for c in curves]))
         kernel = _verdict(entry.get("kernel"), _worst([c["kernel"] for c in curves]))
-    worst = max((c["worst_agreement"] for c in curves if c["worst_agreement"] is not None),
-                default=None)
+    worst = max((c["vs_occt"] for c in curves if c["vs_occt"] is not None), default=None)
     row = {
         "file_id": fid, "file": path, "name": os.path.basename(path), "size_bytes": size_bytes,
         "exporter": exporter, "exporter_family": family, "status": status,
         "quality": quality, "kernel": kernel, "reason": str(entry.get("reason") or ""),
-        "curves": len(curves),
-        "failed_curves": sum(c["status"] != "ok" for c in curves),
+        "problems": len(entry.get("problems") or []), "curves": len(curves),
+        "failed_curves": sum(c["status"] in ("fail", "error") for c in curves),
         "warned_curves": sum(bool(c["warnings"]) for c in curves),
         "worst_agreement": worst, "seconds": _float(entry.get("seconds")),
         "cpu_seconds": _float(entry.get("cpu_seconds")),

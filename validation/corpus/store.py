@@ -43,7 +43,8 @@ def _schemas() -> tuple[pa.Schema, pa.Schema]:
         ("file_id", pa.int64()), ("file", pa.string()), ("name", pa.string()),
         ("size_bytes", pa.int64()), ("exporter", pa.string()), ("exporter_family", pa.string()),
         ("status", pa.string()), ("quality", pa.string()), ("kernel", pa.string()),
-        ("reason", pa.string()), ("curves", pa.int32()), ("failed_curves", pa.int32()),
+        ("reason", pa.string()), ("problems", pa.int32()), ("curves", pa.int32()),
+        ("failed_curves", pa.int32()),
         ("warned_curves", pa.int32()), ("worst_agreement", pa.float64()),
         ("seconds", pa.float64()), ("cpu_seconds", pa.float64()),
         ("task_seconds", pa.float64()), ("attempts", pa.int8()),
@@ -52,14 +53,15 @@ def _schemas() -> tuple[pa.Schema, pa.Schema]:
     ints = pa.list_(pa.int16())
     curves = pa.schema([
         ("file_id", pa.int64()), ("file", pa.string()), ("index", pa.int32()),
-        ("entity", pa.string()), ("degree", pa.int16()), ("poles", pa.int32()),
-        ("rational", pa.bool_()), ("form", pa.string()), ("periodic", pa.bool_()),
-        ("knots", pa.int32()), ("multiplicities", ints), ("continuity_expected", ints),
-        ("continuity_measured", ints), ("continuity_deficit", pa.int16()),
+        ("entity", pa.string()), ("edges", pa.int32()), ("product", pa.string()),
+        ("degree", pa.int16()), ("poles", pa.int32()), ("rational", pa.bool_()),
+        ("form", pa.string()), ("periodic", pa.bool_()), ("knots", pa.int32()),
+        ("multiplicities", ints), ("continuity_expected", ints), ("continuity_measured", ints),
+        ("continuity_geometric", ints), ("continuity_deficit", pa.int16()),
         ("domain_lo", pa.float64()), ("domain_hi", pa.float64()), ("size", pa.float64()),
-        ("worst_agreement", pa.float64()), ("agree_random", pa.float64()),
-        ("agree_knots", pa.float64()), ("agree_scipy", pa.float64()),
-        ("tolerance", pa.float64()), ("status", pa.string()), ("quality", pa.string()),
+        ("vs_occt", pa.float64()), ("vs_scipy", pa.float64()),
+        ("exact_splinecad", pa.float64()), ("exact_occt", pa.float64()),
+        ("agreement_unit", pa.string()), ("status", pa.string()), ("quality", pa.string()),
         ("kernel", pa.string()), ("warnings", pa.list_(pa.string())),
     ])
     assert files.names[:-1] == FILE_COLUMNS and curves.names == CURVE_COLUMNS
