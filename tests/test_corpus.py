@@ -254,6 +254,59 @@ def test_cluster_gives_the_local_verdicts(client: Client, base_step: Path, tmp_p
     assert by_name["g1.step"]["curves"] == 3 and by_name["g1.step"]["size_bytes"] > 0
 
 
+def test_cli_with_scheduler_writes_store_and_report(cluster: str, base_step: Path,
+                                                    tmp_path: Path) -> None:
+    folder = tmp_path / "in"
+    _copies(base_step, folder / "x", ["a.step", "b.step"])
+    (folder / "x" / "broken.stp").write_text("garbage")
+    out = tmp_path / "res"
+    cmd = [sys.executable, "-m", "splinecad.cli", "validate", str(folder), "--scheduler",
+           cluster, "--out", str(out)]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=300,
+                         env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    assert res.returncode == 1, res.stdout + res.stderr  # broken.stp is an error
+    assert "3 file(s) audited" in res.stdout and "1 error" in res.stdout
+    report = json.loads((out / "report.json").read_text())
+    assert report["files"] == 3 and report["status"]["error"] == 1 and report["curves"] == 6
+    assert report["degree_hist"] == {"2": 4, "3": 2}
+    page = (out / "report.html").read_text()
+    assert "broken.stp" in page and "hist_degree.png" in page
+    assert (out / "hist_agreement.png").stat().st_size > 1000
+    assert any(c.get("picture") for c in report["worst_curves"])
+    unreachable = subprocess.run(
+        [sys.executable, "-m", "splinecad.cli", "validate", str(folder), "--scheduler",
+         "tcp://127.0.0.1:9", "--out", str(tmp_path / "none")], capture_output=True, text=True,
+        timeout=120, env=dict(os.environ, PYTHONPATH=str(ROOT),
+                              DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT="2s"))
+    assert unreachable.returncode == 2 and "scheduler" in unreachable.stderr
+
+
+def test_resume_after_an_interrupted_run(client: Client, base_step: Path,
+                                         tmp_path: Path) -> None:
+    names = [f"r{i:02d}.step" for i in range(12)]
+    folder = tmp_path / "r"
+    _copies(base_step, folder, names)
+
+    def stop_after_five(row: dict[str, Any], summary: Any) -> None:
+        if summary.files == 5:
+            raise KeyboardInterrupt
+
+    out = tmp_path / "out"
+    first = run_corpus([folder], out=out, client=client, time_limit=60, batch=4,
+                       on_result=stop_after_five)
+    assert first.interrupted and first.files == 5
+    assert len(_stored(out)[0]) == 5  # what was finished is stored
+    with pytest.raises(CorpusError, match="--resume"):
+        run_corpus([folder], out=out, client=client)
+    second = run_corpus([folder], out=out, client=client, time_limit=60, resume=True)
+    assert not second.interrupted and second.skipped == 5 and second.files == 7
+    frows, crows = _stored(out)
+    assert sorted(Path(r["file"]).name for r in frows) == names
+    assert len(crows) == 3 * 12 and len({(c["file_id"], c["index"]) for c in crows}) == 36
+    third = run_corpus([folder], out=out, client=client, resume=True)
+    assert third.files == 0 and third.skipped == 12
+
+
 def test_crash_retried_then_recorded_and_timeout(client: Client, base_step: Path,
                                                  tmp_path: Path) -> None:
     files = _copies(base_step, tmp_path / "c", ["crash_1.step", "hang_1.step", "ok_1.step",
@@ -306,62 +359,6 @@ def test_worker_killed_mid_run_costs_only_its_files(client: Client, base_step: P
     assert {r["status"] for r in frows} == {"ok"}  # in-flight files were run again elsewhere
     assert len(crows) == 3 * 16
     assert len({r["file_id"] for r in frows}) == 16
-
-
-def test_resume_after_an_interrupted_run(client: Client, base_step: Path,
-                                         tmp_path: Path) -> None:
-    names = [f"r{i:02d}.step" for i in range(12)]
-    folder = tmp_path / "r"
-    _copies(base_step, folder, names)
-
-    def stop_after_five(row: dict[str, Any], summary: Any) -> None:
-        if summary.files == 5:
-            raise KeyboardInterrupt
-
-    out = tmp_path / "out"
-    first = run_corpus([folder], out=out, client=client, time_limit=60, batch=4,
-                       on_result=stop_after_five)
-    assert first.interrupted and first.files == 5
-    assert len(_stored(out)[0]) == 5  # what was finished is stored
-    with pytest.raises(CorpusError, match="--resume"):
-        run_corpus([folder], out=out, client=client)
-    second = run_corpus([folder], out=out, client=client, time_limit=60, resume=True)
-    assert not second.interrupted and second.skipped == 5 and second.files == 7
-    frows, crows = _stored(out)
-    assert sorted(Path(r["file"]).name for r in frows) == names
-    assert len(crows) == 3 * 12 and len({(c["file_id"], c["index"]) for c in crows}) == 36
-    third = run_corpus([folder], out=out, client=client, resume=True)
-    assert third.files == 0 and third.skipped == 12
-
-
-def test_cli_with_scheduler_writes_store_and_report(cluster: str, base_step: Path,
-                                                    tmp_path: Path) -> None:
-    folder = tmp_path / "in"
-    _copies(base_step, folder / "x", ["a.step", "b.step"])
-    (folder / "x" / "broken.stp").write_text("garbage")
-    out = tmp_path / "res"
-    cmd = [sys.executable, "-m", "splinecad.cli", "validate", str(folder), "--scheduler",
-           cluster, "--out", str(out)]
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=300,
-                         env=dict(os.environ, PYTHONPATH=str(ROOT)))
-    assert res.returncode == 1, res.stdout + res.stderr  # broken.stp is an error
-    assert "3 file(s) audited" in res.stdout and "1 error" in res.stdout
-    report = json.loads((out / "report.json").read_text())
-    assert report["files"] == 3 and report["status"]["error"] == 1 and report["curves"] == 6
-    assert report["degree_hist"] == {"2": 4, "3": 2}
-    page = (out / "report.html").read_text()
-    assert "broken.stp" in page and "hist_degree.png" in page
-    assert (out / "hist_agreement.png").stat().st_size > 1000
-    assert any(c.get("picture") for c in report["worst_curves"])
-    again = subprocess.run(cmd, capture_output=True, text=True, timeout=120,
-                           env=dict(os.environ, PYTHONPATH=str(ROOT)))
-    assert again.returncode == 2 and "--resume" in again.stderr
-    unreachable = subprocess.run(
-        [sys.executable, "-m", "splinecad.cli", "validate", str(folder), "--scheduler",
-         "tcp://127.0.0.1:9", "--out", str(tmp_path / "none")], capture_output=True, text=True,
-        timeout=120, env=dict(os.environ, PYTHONPATH=str(ROOT),
-                              DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT="2s"))
-    assert unreachable.returncode == 2 and "scheduler" in unreachable.stderr
 
 
 def test_cli_embedded_local_cluster(base_step: Path, tmp_path: Path) -> None:

@@ -133,20 +133,32 @@ except ImportError:  # pragma: no cover - distributed is part of the scale extra
 
 
 class WarmAuditPlugin(_Base):  # type: ignore[misc,valid-type]
-    """Starts one warm audit process per worker thread as the worker starts."""
+    """Keeps one warm audit process per worker thread, for the audit of the latest run.
 
-    idempotent = True  # registering it again (a second run on the same cluster) keeps it
+    Registered under one name, so a run with another audit function replaces it:
+    the idle processes of the other function are stopped, and processes of this
+    one are started (they warm up in the background).  Registering it again with
+    the same function keeps the warm processes.
+    """
+
+    name = "splinecad-warm-audit"
 
     def __init__(self, audit: str = DEFAULT_AUDIT) -> None:
         self.audit = audit
-        self.name = f"splinecad-warm-audit-{audit}"
 
     def setup(self, worker: Any) -> None:
         n = int(getattr(getattr(worker, "state", worker), "nthreads", 1) or 1)
         with _lock:
+            others = [c for spec, group in _idle.items() if spec != self.audit for c in group]
+            for spec in [s for s in _idle if s != self.audit]:
+                del _idle[spec]
             have = len(_idle.get(self.audit, []))
+        for c in others:
+            c.kill()
         for _ in range(max(0, n - have)):
-            _release(AuditChild(self.audit))  # warms up in the background
+            _release(AuditChild(self.audit))
 
     def teardown(self, worker: Any) -> None:
-        close_children()
+        # the next plugin of this name decides what to keep; a closing worker's
+        # processes end with it (their pipe closes, and PR_SET_PDEATHSIG)
+        pass
