@@ -21,7 +21,7 @@ def wants_corpus(args: Any) -> bool:
     return bool(args.scheduler or args.out or args.files_from or args.resume)
 
 
-def run(args: Any, out: Any = None) -> int:
+def run(args: Any, out: Any = None, progress: bool = False) -> int:
     """Run the corpus mode for parsed ``splinecad validate`` arguments; the exit code."""
     stream = out if out is not None else sys.stdout
     try:
@@ -37,7 +37,6 @@ def run(args: Any, out: Any = None) -> int:
               file=sys.stderr)
         return 2
     target = args.out or DEFAULT_OUT
-    progress = not args.no_progress and sys.stderr.isatty()
     try:
         summary = run_corpus(args.files, out=target, files_from=args.files_from,
                              scheduler=args.scheduler, workers=args.jobs, resume=args.resume,
