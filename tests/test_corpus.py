@@ -117,7 +117,8 @@ def cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     try:
         procs.append(subprocess.Popen(
             [str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", "0",
-             "--no-dashboard", "--scheduler-file", str(sched_file)],
+             "--no-dashboard", "--scheduler-file", str(sched_file),
+             "--idle-timeout", "900"],  # gone even if this test process is killed
             env=env, cwd=home, stdout=log, stderr=log, start_new_session=True))
         deadline = time.monotonic() + 60
         while not sched_file.exists() and time.monotonic() < deadline:
@@ -129,6 +130,7 @@ def cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
             procs.append(subprocess.Popen(
                 [str(BIN / "dask"), "worker", address, "--nthreads", "1", "--nworkers", "1",
                  "--host", "127.0.0.1", "--no-dashboard", "--name", f"w{i}",
+                 "--death-timeout", "60",
                  "--local-directory", str(home / f"w{i}")],
                 env=env, cwd=home, stdout=log, stderr=log, start_new_session=True))
         with Client(address, timeout="30s") as c:
@@ -378,7 +380,7 @@ def test_cli_embedded_local_cluster(base_step: Path, tmp_path: Path) -> None:
 
 
 SLOW = pytest.mark.skipif(not os.environ.get("SPLINECAD_SLOW"),
-                          reason="slow (about 3 min): set SPLINECAD_SLOW=1")
+                          reason="slow (200 audits: minutes): set SPLINECAD_SLOW=1")
 
 
 @pytest.mark.slow
