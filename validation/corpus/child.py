@@ -415,6 +415,7 @@ def main(argv: list[str]) -> int:
     """The child's loop: ``python -m validation.corpus.child RFD WFD AUDIT PARENT warm|cold``."""
     rfd, wfd, spec, parent = int(argv[0]), int(argv[1]), argv[2], int(argv[3])
     _die_with_parent(parent)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is for the driver; this ends with it
     faulthandler.enable()
     try:
         audit = load_audit(spec)

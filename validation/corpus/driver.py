@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import logging
 import os
+import signal
 import time
 import uuid
 from collections import Counter
@@ -118,11 +119,24 @@ def connect(scheduler: str | None = None, workers: int | None = None) -> tuple[A
         except (OSError, TimeoutError) as exc:
             raise CorpusError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
     n = workers or max(1, os.cpu_count() or 1)
-    with dask.config.set(LOCAL_CONFIG):
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=":0",
-                               silence_logs=logging.ERROR)
-        return Client(cluster), cluster
+    # the worker processes ignore Ctrl-C (they inherit the ignored SIGINT): the client
+    # handles it, stores what is finished and stops them
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if _main_thread() else None
+    try:
+        with dask.config.set(LOCAL_CONFIG):
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                   host="127.0.0.1", dashboard_address=":0",
+                                   silence_logs=logging.ERROR)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+    return Client(cluster), cluster
+
+
+def _main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
 
 
 def run_corpus(paths: Iterable[str | os.PathLike[str]] = (), *, out: str | os.PathLike[str],
