@@ -2,7 +2,8 @@
 
 The corpus mode of ``splinecad validate``: per-file audits as tasks on a Dask
 cluster, results in a Parquet store, the corpus report next to it.  Exit codes:
-0 when every file is ok, 1 when any file failed, errored, timed out or crashed,
+0 when every file is ok (warnings do not fail), 1 when any file failed, errored, timed out
+or crashed,
 2 for a usage error (a store that already holds results without ``--resume``,
 an unreachable scheduler), 130 when interrupted (rerun with ``--resume``).
 """
@@ -55,9 +56,10 @@ def run(args: Any, out: Any = None, progress: bool = False) -> int:
 
 
 def _bad_in_store(target: str) -> bool:
+    import pyarrow as pa
     import pyarrow.compute as pc
 
     from .store import files_dataset
 
     status = files_dataset(target).to_table(columns=["status"]).column("status")
-    return bool(pc.any(pc.not_equal(status, "ok")).as_py())
+    return bool(pc.any(pc.invert(pc.is_in(status, value_set=pa.array(["ok", "warn"])))).as_py())

@@ -68,7 +68,7 @@ class RunSummary:
 
     @property
     def clean(self) -> bool:
-        return not self.interrupted and set(self.by_status) <= {"ok"}
+        return not self.interrupted and set(self.by_status) <= {"ok", "warn"}
 
     def headline(self) -> str:
         parts = ", ".join(f"{n} {s}" for s, n in sorted(self.by_status.items()))
