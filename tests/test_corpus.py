@@ -62,7 +62,7 @@ def audit(path):
         time.sleep(3600)
     if name.startswith("slow"):
         time.sleep(0.4)
-    return audit_file(path)
+    return audit_file(path, isolate=False)  # this process is the isolation
 '''
 FAULTY = "corpus_faults:audit"
 #: Small corpus files with stable verdicts (one fails the current kernel agreement).

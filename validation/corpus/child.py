@@ -362,13 +362,25 @@ def _warm(audit: Callable[[str], Any]) -> float:
 
 
 def pictures(arg: dict[str, Any]) -> list[bytes | None]:
-    """PNGs of curves of one STEP file, read once (``arg``: path, items [(index, title)])."""
-    from validation import occt
+    """PNGs of curves of one STEP file, read once.
 
-    curves = occt.read_step_curves(arg["path"])
+    ``arg``: path, items [(index, entity, title)]; a curve is found by its STEP
+    entity ("#id") when the audit named one, else by the audit's index (curves
+    grouped by entity in reading order, as the audit numbers them).
+    """
+    from splinecad.step import read_step
+
+    res = read_step(arg["path"], errors="collect", periodic=False)
+    groups: dict[Any, Any] = {}
+    for j, rec in enumerate(res.curves):
+        groups.setdefault(rec.entity if rec.entity is not None else ("edge", j), rec.curve)
+    by_index = list(groups.values())
     out: list[bytes | None] = []
-    for index, title in arg["items"]:
-        out.append(picture(curves[index], title) if 0 <= index < len(curves) else None)
+    for index, entity, title in arg["items"]:
+        key = int(str(entity).lstrip("#")) if entity else None
+        curve = groups.get(key) if key is not None else (
+            by_index[index] if 0 <= index < len(by_index) else None)
+        out.append(None if curve is None else picture(curve, title))
     return out
 
 

@@ -41,7 +41,7 @@ def run(args: Any, out: Any = None, progress: bool = False) -> int:
     try:
         summary = run_corpus(args.files, out=target, files_from=args.files_from,
                              scheduler=args.scheduler, workers=args.jobs, resume=args.resume,
-                             time_limit=args.time_limit or None, progress=progress)
+                             time_limit=float(args.timeout), progress=progress)
         print(summary.headline(), file=stream)
         if summary.interrupted:
             print(f"interrupted: finished files are stored in {target}; run again with "

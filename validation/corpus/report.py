@@ -313,7 +313,7 @@ def _pictures(agg: dict[str, Any], folder: Path, limit: float) -> None:
     child = AuditChild(warm=False)
     try:
         for path, items in by_file.items():
-            titles = [(c["index"], f"{Path(path).name} curve {c['index']}"
+            titles = [(c["index"], c.get("entity"), f"{Path(path).name} curve {c['index']}"
                        + (f" ({c['entity']})" if c.get("entity") else "")
                        + f": vs OCCT {_fmt(c['vs_occt'])}, kernel "
                        f"{c['kernel']}") for _, c in items]
