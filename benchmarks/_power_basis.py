@@ -257,10 +257,25 @@ class PowerBasis:
         self.dim = curve.dim
 
     def derivatives(self, t, n, side="right"):
+        """Derivatives 0..n; large calls in chunks on splinecad's thread pool, as the
+        library ran this kernel."""
+        from splinecad import _kernels
+
         u = np.ascontiguousarray(np.asarray(t, dtype=float).reshape(-1))
         out = np.empty((u.size, n + 1, self.dim))
         binom = np.array([[comb(k, i) for i in range(n + 1)] for k in range(n + 1)], float)
-        with np.errstate(all="ignore"):
+
+        def run(a, b):
             _horner_chunk(self.bp, self.invh, self.coef, self.origin, u, n, side == "left",
-                          self.rational, binom, out, 0, u.size)
+                          self.rational, binom, out, a, b)
+
+        threads = _kernels._threads()
+        if u.size < _kernels.PARALLEL_THRESHOLD or threads == 1:
+            run(0, u.size)
+            return out
+        bounds = np.linspace(0, u.size, 2 * threads + 1).astype(np.int64)
+        futures = [_kernels._pool().submit(run, int(a), int(b))
+                   for a, b in zip(bounds[:-1], bounds[1:])]
+        for f in futures:
+            f.result()
         return out

@@ -18,8 +18,11 @@ prints, per source and order, the worst of
   scale) -- issue 8's criterion is that this stays <= 2;
 * splinecad's and OCCT's worst errors in ulps (2^-52) of the natural scale S_k
   (the span's k-th differenced control points with their knot factors);
-* the same ratio for the per-span power-basis (Horner) form splinecad used
-  before for degree <= 5 (``benchmarks/_power_basis.py``).
+* ``ours/tol``: splinecad's (Euclidean) error / the checks' condition-aware
+  tolerance (:func:`validation.tolerance.derivative_bounds`), <= 1 when the
+  evaluation is within what the validation suite allows;
+* the ``ours/OCCT`` ratio for the per-span power-basis (Horner) form splinecad
+  used before for degree <= 5 (``benchmarks/_power_basis.py``).
 """
 
 from __future__ import annotations
@@ -115,7 +118,8 @@ def main() -> list[dict[str, object]]:
     groups = [("corpus", corpus_curves()), ("battery", battery_curves()),
               ("stress", stress_curves())]
     print(f"{'source':8s} {'curves':>6s} {'points':>7s} {'order':>5s} {'ours/OCCT':>10s}"
-          f" {'ours ulps':>10s} {'OCCT ulps':>10s} {'old power/OCCT':>15s}  worst at")
+          f" {'ours ulps':>10s} {'OCCT ulps':>10s} {'ours/tol':>9s} {'old power/OCCT':>15s}"
+          "  worst at")
     for name, curves in groups:
         if not curves:
             print(f"{name:8s} (no curves: {CORPUS} not found)")
@@ -127,10 +131,12 @@ def main() -> list[dict[str, object]]:
             at = "" if where is None else f"{where[0]} u={where[1]!r} {where[2]}"
             print(f"{name:8s} {len(curves):6d} {tally.points:7d} {'D' + str(k):>5s}"
                   f" {tally.ratio[k]:10.2f} {tally.ours_ulps[k]:10.1f}"
-                  f" {tally.occt_ulps[k]:10.1f} {power.ratio[k]:15.3g}  {at}")
+                  f" {tally.occt_ulps[k]:10.1f} {tally.bound_ratio[k]:9.3f}"
+                  f" {power.ratio[k]:15.3g}  {at}")
             rows.append(dict(source=name, order=k, ratio=tally.ratio[k],
                              ours_ulps=tally.ours_ulps[k], occt_ulps=tally.occt_ulps[k],
-                             power_ratio=power.ratio[k], points=tally.points))
+                             power_ratio=power.ratio[k], points=tally.points,
+                             tolerance_ratio=tally.bound_ratio[k]))
         print(f"{name:8s} points above {acc.FACTOR:g}x OCCT (and the floor):"
               f" {len(tally.failures)}; old power basis: {len(power.failures)}"
               f"  ({time.perf_counter() - t0:.0f} s)")

@@ -8,7 +8,10 @@ Cases (issue 2): a 3D cubic with 1000 control points on clamped uniform knots
 at 1,000,000 sorted parameters (evaluation target ratio <= 0.3; derivatives
 0..2 in one call vs scipy's three calls, target <= 0.5); a rational cubic;
 degree 7; unsorted parameters; 100 parameters per call (small-call overhead);
-and the first call on a cold JIT cache, in a fresh process.
+the first call on a cold JIT cache, in a fresh process; and, side by side, the
+per-span power-basis (Horner) form splinecad used before
+(``benchmarks/_power_basis.py``, replaced for accuracy: see
+``benchmarks/bench_accuracy.py``).
 """
 
 from __future__ import annotations
@@ -20,7 +23,8 @@ import tempfile
 from collections.abc import Callable
 
 import numpy as np
-from _timing import median_time  # noqa: E402  (benchmarks/ is on sys.path)
+from _power_basis import PowerBasis  # noqa: E402  (benchmarks/ is on sys.path)
+from _timing import median_time  # noqa: E402
 from scipy.interpolate import BSpline
 
 from splinecad import BSplineCurve, knots
@@ -81,6 +85,13 @@ def main() -> list[dict[str, object]]:
     d_scale = float(np.abs(sp_d012(u_sorted[::997])).max())
     case("cubic D0..D2, 1e6 sorted", lambda: cub.derivatives(u_sorted, 2),
          lambda: sp_d012(u_sorted), d_scale, 0.5)
+    # the per-span power basis splinecad used before (benchmarks/_power_basis.py): as fast,
+    # far less accurate (benchmarks/bench_accuracy.py)
+    old = PowerBasis(cub)
+    case("old power basis, 1e6 sorted", lambda: old.derivatives(u_sorted, 0)[:, 0],
+         lambda: sp(u_sorted), size)
+    case("old power basis D0..D2", lambda: old.derivatives(u_sorted, 2),
+         lambda: sp_d012(u_sorted), d_scale)
     case("cubic, 1e6 unsorted", lambda: cub(u_random), lambda: sp(u_random), size)
 
     w = rng.uniform(0.5, 2.0, n)

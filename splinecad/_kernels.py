@@ -322,7 +322,7 @@ def _eval_chunk(knots, bp, bpidx, p, loc, fac, big, aexp, texp, origin, uscale, 
     origin1 = np.zeros((1, dim))
     hint = 0
     for j in range(start, stop):
-        x = u[j] * uscale
+        x = u[j]
         hint = _span_search(bp, x, hint, left_side)
         span = bpidx[hint]
         b = big[hint]
@@ -456,16 +456,21 @@ def _taylor_coefficients(knots, bpidx, ctrl, p, coef, mid, ihh):
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def _taylor_chunk(bp, coef, mid, ihh, fac, big, aexp, uscale, u, left_side, out, start, stop):
-    """Points of a polynomial curve by Horner's scheme in the centred variable."""
+def _taylor_chunk(bp, coef, mid, ihh, scaled, aexp, u, left_side, out, start, stop):
+    """Points of a polynomial curve by Horner's scheme in the centred variable.
+
+    ``coef`` is in true units, except on spans flagged in ``scaled`` (data
+    near the ends of the float range), whose coefficients stay in the span's
+    scaled units and are unscaled by ldexp.
+    """
     p = coef.shape[1] - 1
     dim = coef.shape[2]
     hint = 0
     for j in range(start, stop):
-        x = u[j] * uscale
+        x = u[j]
         hint = _span_search(bp, x, hint, left_side)
         y = (x - mid[hint]) * ihh[hint]
-        b = big[hint]
+        b = scaled[hint]
         for c in range(dim):
             acc = coef[hint, p, c]
             for k in range(p - 1, -1, -1):
@@ -473,7 +478,7 @@ def _taylor_chunk(bp, coef, mid, ihh, fac, big, aexp, uscale, u, left_side, out,
             if b:
                 _put_ldexp(out, j, 0, c, acc, aexp[hint, c])
             else:
-                out[j, 0, c] = acc * fac[hint, 0, c]
+                out[j, 0, c] = acc
 
 
 class SpanData(NamedTuple):
@@ -490,7 +495,7 @@ class SpanData(NamedTuple):
     texp: Any  # (n_spans,)
     origin: Any  # (n_spans, dim) local origins (zeros for a polynomial curve)
     uscale: float  # parameters are multiplied by this (a power of two, usually 1)
-    taylor: Any  # (coef, mid, ihh) of the points-only form, or None
+    taylor: Any  # (coef, mid, ihh, scaled) of the points-only form, or None
     ctrl: Any  # the curve's control points and weights (empty: none), for the
     wts: Any  # points where a rational span needs its weights scaled afresh
     kexp: int  # the knots' power-of-two scale exponent
@@ -539,7 +544,16 @@ def prepare_spans(knots, bp, bpidx, ctrl, weights, degree, order) -> SpanData:
         mid = np.empty(n_sp)
         ihh = np.empty(n_sp)
         _taylor_coefficients(knots, bpidx, ctrl, p, coef, mid, ihh)
-        taylor = (coef, mid, ihh)
+        # spans well inside the float range take their power of two into the
+        # coefficients (exact there, and the same rounding): one multiplication
+        # less per coordinate on the hot path
+        mag = np.abs(coef).max(axis=1)  # (n_sp, dim), scaled units: <= a few
+        e0 = aexp.astype(np.float64)
+        safe = ((e0 > -800) & (e0 < 800)).all(axis=1) & (mag < 2.0 ** 60).all(axis=1)
+        scaled = (~safe).astype(np.uint8)
+        coef = np.where(safe[:, None, None], np.ldexp(coef, np.where(safe[:, None], aexp, 0)
+                                                      [:, None, :]), coef)
+        taylor = (np.ascontiguousarray(coef), mid, ihh, scaled)
     return SpanData(knots, np.ascontiguousarray(bp), bpidx, p, loc, fac, big, aexp, texp,
                     origin, uscale, taylor, ctrl, wts, kexp, inv)
 
@@ -608,12 +622,14 @@ def evaluate(data: SpanData, u: np.ndarray, nd: int, left_side: bool) -> np.ndar
         return out
     rational = data.loc.shape[3] > dim
     binom = binomials(nd, data.degree) if rational and nd > 0 else _NO_BINOM
+    if data.uscale != 1.0:  # knots beyond 2^1000: parameters in the knots' scaled units
+        u = u * data.uscale
 
     def run(start: int, stop: int) -> None:
         if nd == 0 and data.taylor is not None:
-            coef, mid, ihh = data.taylor
-            _taylor_chunk(data.bp, coef, mid, ihh, data.fac, data.big, data.aexp,
-                          data.uscale, u, left_side, out, start, stop)
+            coef, mid, ihh, scaled = data.taylor
+            _taylor_chunk(data.bp, coef, mid, ihh, scaled, data.aexp, u, left_side, out,
+                          start, stop)
             return
         _eval_chunk(data.knots, data.bp, data.bpidx, data.degree, data.loc, data.fac,
                     data.big, data.aexp, data.texp, data.origin, data.uscale, data.ctrl,

@@ -270,11 +270,15 @@ class Tally:
     points: int = 0
     failures: list[Any] = field(default_factory=list)
     no_occt: int = 0  # evaluations OCCT could not take (compared with the floor only)
+    #: worst |ours - exact| (Euclidean) / validation.tolerance.derivative_bounds: the
+    #: checks' condition-aware tolerance (<= 1: within what the checks allow)
+    bound_ratio: list[float] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         z = [0.0] * (self.orders + 1)
         self.ratio, self.ours_ulps, self.occt_ulps = list(z), list(z), list(z)
         self.worst = [None] * (self.orders + 1)
+        self.bound_ratio = [0.0] * (self.orders + 1)
 
 
 def _err(value: float, exact: Fraction) -> float:
@@ -312,11 +316,19 @@ def compare(curve: BSplineCurve, params: list[tuple[float, str]], n: int, tally:
         points = None
         if evaluate is None and side == "right":  # the points-only path too
             points = curve(t)
+        from validation.tolerance import derivative_bounds
+
+        bounds = derivative_bounds(curve, t, n, side=side)  # type: ignore[arg-type]
         for j, x in enumerate(xs):
             ex = exact_local(curve, x, n, side)
             sc = natural_scales(curve, x, n, side)
             tally.points += 1
             for k in range(n + 1):
+                e_euc = math.hypot(*(_err(ours[j, k, c], ex[k][c]) for c in range(curve.dim)))
+                if bounds[j, k] > 0:
+                    tally.bound_ratio[k] = max(tally.bound_ratio[k], e_euc / bounds[j, k])
+                elif e_euc > 0:
+                    tally.bound_ratio[k] = math.inf
                 e_s = max(_err(ours[j, k, c], ex[k][c]) for c in range(curve.dim))
                 if k == 0 and points is not None:
                     e_s = max(e_s, max(_err(points[j, c], ex[0][c]) for c in range(curve.dim)))
