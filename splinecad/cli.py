@@ -3,9 +3,12 @@
 splinecad validate runs the validation battery (every case category through
 every check, cross-checked against OpenCASCADE) and writes a report folder;
 splinecad validate FILE.step [...] audits the B-spline curves of STEP files.
-Exit codes: 0 when everything passed, 1 when a check failed (or a file could not
-be audited), 2 for a usage error, a missing OpenCASCADE or an unwritable report
-folder, 130 when interrupted (Ctrl-C).
+Exit codes: 0 when everything passed, 1 when a check failed, 2 for a usage error,
+a missing OpenCASCADE or an unwritable report folder, 130 when interrupted (Ctrl-C).
+The STEP audit's exit codes are bit flags that add up: 1 a file could not be read
+or is corrupted (each problem names its STEP entity), 4 a file-quality failure (a
+gap), 8 a kernel failure (splinecad outside its rounding bound of the exact value);
+warnings never fail.
 
 Examples
 --------
@@ -70,7 +73,8 @@ def _positive(text: str) -> int:
 def add_validate_arguments(val: argparse.ArgumentParser) -> None:
     """The options of ``splinecad validate`` (one place to add more)."""
     val.add_argument("files", nargs="*", metavar="FILE.step",
-                     help="STEP files to audit (default: run the built-in battery)")
+                     help="STEP files (.step/.stp/.p21, any case) or folders (searched"
+                          " recursively) to audit (default: run the built-in battery)")
     val.add_argument("--seed", type=int, default=0, help="battery seed (default 0)")
     val.add_argument("--cases", type=_positive, default=None, metavar="N",
                      help="cases per category (default 30)")
@@ -80,7 +84,10 @@ def add_validate_arguments(val: argparse.ArgumentParser) -> None:
     val.add_argument("--jobs", type=_positive, default=None, metavar="N",
                      help="worker processes (default: the number of CPUs, at most 2)")
     val.add_argument("--report", default=None, metavar="DIR",
-                     help="report folder (default ./validation-report)")
+                     help="report folder (default ./validation-report for the battery,"
+                          " ./step-audit-report for STEP files)")
+    val.add_argument("--timeout", type=_positive, default=300, metavar="SECONDS",
+                     help="STEP audit: time limit per file (default 300)")
     val.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                      help="progress line on stderr (default: only when it is a terminal)")
     val.add_argument("--no-pictures", action="store_true", help="skip the report's pictures")
@@ -100,7 +107,10 @@ def build_parser() -> argparse.ArgumentParser:
         "validate", help="cross-check splinecad against OpenCASCADE, or audit STEP files",
         description="Run the validation battery (no FILE) or audit STEP files. Exit code 0:"
                     " everything passed; 1: a check failed; 2: usage error, OpenCASCADE"
-                    " missing or report folder not writable; 130: interrupted.")
+                    " missing or report folder not writable; 130: interrupted. STEP audit:"
+                    " bit flags that add up: 1 unreadable or corrupted file, 4 file-quality"
+                    " failure,"
+                    " 8 kernel failure (warnings never fail).")
     add_validate_arguments(val)
     return parser
 
@@ -120,7 +130,8 @@ def _validate(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     if args.files:
         from validation.audit import validate_files
 
-        kwargs: dict[str, Any] = {"progress": _progress(args)}
+        kwargs: dict[str, Any] = {"progress": _progress(args), "jobs": args.jobs,
+                                  "timeout": float(args.timeout)}
         if args.report is not None:
             kwargs["report_dir"] = args.report
         return int(validate_files(args.files, **kwargs))
