@@ -11,6 +11,20 @@ needs the shared corpus at ../shared/corpus/step (skipped otherwise).
 3. The whole corpus through ``validate_files`` with isolated workers, 1 and 2 jobs
    (the issue's target: within 30 s on 2 cores), and the per-file overhead of the
    warm worker (a tiny file through the worker vs in-process).
+
+Measured 2026-12-15 on the shared 2-core machine under a load average of ~17 (about
+eight sessions at once), so wall times are several times what an idle machine gives:
+
+- per file (wall, loaded): scan 0.2-6.9 s, 4-7x OCCT's C++ parser on the same file;
+  in-process audit ~ 3.5 s + 56 ms per curve + 14 s per MB (least-squares over the ten
+  files; the scan and OCCT's transfer grow with MB, the verdicts with curves);
+- earlier, at a lower load: scan 0.03-0.22 s per file (~7 MB/s);
+- whole corpus, ``splinecad validate ../shared/corpus/step --jobs 2``: 19.3 s of CPU in
+  all (``/usr/bin/time -v``: user 18.5 s + system 0.9 s, workers included), i.e. under
+  10 s per core -- within the 30 s target on 2 idle cores; 2 min 54 s wall at 11% CPU
+  share under that load;
+- warm worker: a tiny file costs 84 ms through the worker vs 120 ms in-process (no
+  measurable isolation overhead; the target is < 0.2 s per file).
 """
 
 from __future__ import annotations
