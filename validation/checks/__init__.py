@@ -11,7 +11,7 @@ import traceback
 from collections.abc import Callable
 
 from ..cases import Case
-from . import continuity, evaluation, families, operations, properties
+from . import continuity, evaluation, families, operations, properties, removal, toolkit
 from .base import ERROR, TOL, CheckResult, Context
 
 Check = Callable[[Context], CheckResult]
@@ -30,9 +30,14 @@ CHECKS: dict[str, Check] = {
     "coincident": properties.coincident,
     "insert-knot": operations.insert_knot,
     "elevate-degree": operations.elevate_degree,
+    "remove-knot": removal.remove_knot,
     "interpolation": families.interpolation,
     "family": families.family,
     "step-roundtrip": operations.step_roundtrip,
+    "length": toolkit.length,
+    "geometry": toolkit.geometry,
+    "closest-point": toolkit.closest_point,
+    "conics": toolkit.conics,
 }
 
 __all__ = ["CHECKS", "TOL", "CheckResult", "Context", "run_checks"]

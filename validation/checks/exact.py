@@ -42,7 +42,7 @@ def _de_boor(knots: list[Fraction], pts: list[Vec], q: int, u: Fraction, side: s
         for j in range(q, r - 1, -1):
             i = j + s - q
             den = knots[i + q - r + 1] - knots[i]
-            al = (u - knots[i]) / den if den else Fraction(0)
+            al = (u - knots[i]) / den if den else den  # (0 of the field: den == 0)
             d[j] = [(1 - al) * a + al * b for a, b in zip(d[j - 1], d[j])]
     return d[q]
 
@@ -54,7 +54,7 @@ def _polynomial_derivatives(knots: list[Fraction], pts: list[Vec], p: int, u: Fr
     dim = len(pts[0])
     for _ in range(n + 1):
         if q < 0:
-            out.append([Fraction(0)] * dim)
+            out.append([u - u] * dim)
             continue
         out.append(_de_boor(kk, pp, q, u, side))
         if q == 0:
@@ -63,7 +63,7 @@ def _polynomial_derivatives(knots: list[Fraction], pts: list[Vec], p: int, u: Fr
         nxt = []
         for i in range(len(pp) - 1):
             den = kk[i + q + 1] - kk[i + 1]
-            nxt.append([q * (b - a) / den if den else Fraction(0)
+            nxt.append([q * (b - a) / den if den else den
                         for a, b in zip(pp[i], pp[i + 1])])
         pp, kk, q = nxt, kk[1:-1], q - 1
     return out
@@ -90,3 +90,30 @@ def exact_derivatives(curve: BSplineCurve, u: float, n: int, side: str = "right"
                 acc = [x - comb(k, i) * a[i][-1] * y for x, y in zip(acc, ders[k - i])]
             ders.append([x / a[0][-1] for x in acc])
     return np.array([[float(x) for x in row] for row in ders], dtype=np.float64)
+
+
+def exact_removal(curve: BSplineCurve, u: float, num: int) -> list[float]:
+    """The deviations of removing the knot ``u`` up to ``num`` times, in exact arithmetic.
+
+    The same algorithm as :meth:`BSplineCurve.remove_knot` (The NURBS Book A5.8
+    on the centred homogeneous points, :mod:`splinecad._removal`) run on
+    ``Fraction`` copies of the double data, without a tolerance: one relative
+    deviation per step (each rounded once at the end).  A float verdict
+    ``deviation <= tol`` that this contradicts is wrong beyond rounding.
+
+    Examples
+    --------
+    >>> from splinecad import BSplineCurve
+    >>> c = BSplineCurve([[0.0], [1.0], [3.0]], [0, 0, 0, 1, 1, 1], 2).insert_knot(0.5)
+    >>> exact_removal(c, 0.5, 1)
+    [0.0]
+    """
+    from splinecad import _removal
+
+    kn, hom, _, r, s = _removal.removal_arrays(curve, float(u))
+    knots = np.array([Fraction(float(x)) for x in kn], dtype=object)
+    pts = np.array([[Fraction(float(x)) for x in row] for row in hom], dtype=object)
+    measure = _removal._measure(curve)
+    _, devs, _, _, _ = _removal.tiller(knots, pts, curve.degree, r, s, min(num, s),
+                                       float("inf"), measure)
+    return devs
