@@ -145,7 +145,7 @@ def _angle(c: Any) -> float | None:
     j = c.tangent_jump
     if j is None or not math.isfinite(j):
         return None
-    return math.degrees(2 * math.asin(min(1.0, j / 2)))
+    return math.degrees(j)  # the angle between the unit tangents, in radians
 
 
 def file_quality(curve: BSplineCurve, edges: list[dict[str, Any]]) -> dict[str, Any]:
