@@ -149,7 +149,9 @@ def run_battery(categories: list[str], cases_per_category: int, seed: int, *, jo
             pool = ctx.Pool(processes=min(jobs, len(tasks)), initializer=_init_worker,
                             initargs=(no_occt,))
             try:
-                for r in pool.imap(_worker, tasks, chunksize=max(1, len(tasks) // (8 * jobs))):
+                # small chunks: the progress line moves case by case, not 40 at a time
+                chunk = max(1, min(4, len(tasks) // (8 * jobs)))
+                for r in pool.imap(_worker, tasks, chunksize=chunk):
                     results.append(r)
                     bar.update(1)
                 pool.close()
