@@ -130,7 +130,8 @@ def _measure(curve: BSplineCurve) -> Callable[[FloatArray], float]:
     size = curve.size
     length = size if size > 0 and math.isfinite(size) else 1.0
     if curve.weights is None:
-        return lambda v: float(np.linalg.norm(np.asarray(v, dtype=np.float64))) / length
+        # scaled before squaring: a mismatch of 1e-190 must not underflow to 0
+        return lambda v: float(np.linalg.norm(np.asarray(v, dtype=np.float64) / length))
     whole = curve.periodic_control_points
     center = 0.5 * (whole.min(axis=0) + whole.max(axis=0))
     wts = curve.periodic_weights

@@ -253,7 +253,7 @@ def test_jump_a_millionth_of_the_derivative_is_seen():
     assert continuity_at(bumped, 2.0).parametric == p - 1
 
 
-@pytest.mark.parametrize("s", [1.0, 1e200, 1e300])   # tiny scales: see the issue 10 report
+@pytest.mark.parametrize("s", [1.0, 1e-100, 1e-190, 1e-300, 1e200, 1e300])
 def test_gap_is_a_gap_at_any_magnitude(s):
     # size overflowed to inf near 1e200 (and was 0 near 1e-190): a gap of 5e199 was "C0 G0"
     c = BSplineCurve([[0.0, 0.0], [1 * s, 0.0], [1 * s, 0.5 * s], [2 * s, 0.0]],
