@@ -33,7 +33,7 @@ bench: $(STAMP)
 # the fuzz suite (validation/fuzz): 100000 inputs on $(JOBS) workers, report in fuzz-report/
 FUZZ_ARGS ?= --inputs 100000 --jobs $(JOBS) --out fuzz-report
 fuzz: $(STAMP)
-	$(BIN)/python -m validation.fuzz $(FUZZ_ARGS)
+	$(BIN)/python -m splinecad.validation.fuzz $(FUZZ_ARGS)
 
 clean:
 	rm -rf $(VENV) .pytest_cache .mypy_cache .hypothesis

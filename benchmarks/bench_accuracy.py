@@ -34,7 +34,7 @@ import numpy as np
 from _power_basis import PowerBasis  # noqa: E402  (benchmarks/ is on sys.path)
 
 from splinecad import BSplineCurve
-from validation import accuracy as acc
+from splinecad.validation import accuracy as acc
 
 ORDERS = 3
 ROOT = Path(__file__).resolve().parent.parent
@@ -55,7 +55,7 @@ def corpus_curves() -> list[tuple[str, BSplineCurve]]:
 
 
 def battery_curves(seed: int = 0) -> list[tuple[str, BSplineCurve]]:
-    from validation import cases
+    from splinecad.validation import cases
 
     out = []
     for name in cases.case_names(list(cases.CATEGORIES), BATTERY_CASES):

@@ -44,7 +44,7 @@ def _load() -> str:
 
 
 def _corpus(folder: Path, copies: int) -> int:
-    from validation.corpus.discover import is_step_name
+    from splinecad.validation.corpus.discover import is_step_name
 
     sources = sorted(p for p in CORPUS.iterdir() if is_step_name(p.name))
     for k in range(copies):
@@ -70,8 +70,8 @@ def _tiny(folder: Path, n: int) -> Path:
 def _run(paths: list[Path], out: Path, client: Any) -> tuple[Any, dict[str, float]]:
     import pyarrow.compute as pc
 
-    from validation.corpus.driver import run_corpus
-    from validation.corpus.store import files_dataset
+    from splinecad.validation.corpus.driver import run_corpus
+    from splinecad.validation.corpus.store import files_dataset
 
     summary = run_corpus(paths, out=out, client=client, time_limit=600)
     t = files_dataset(out).to_table(columns=["seconds", "cpu_seconds", "task_seconds"])
@@ -82,7 +82,7 @@ def _run(paths: list[Path], out: Path, client: Any) -> tuple[Any, dict[str, floa
 def _memory(client: Any) -> dict[str, float]:
     import psutil
 
-    from validation.corpus.worker import worker_info
+    from splinecad.validation.corpus.worker import worker_info
 
     info = client.run(worker_info)
     workers = [v["worker_rss"] for v in info.values()]
@@ -96,8 +96,8 @@ def main() -> None:
     if not CORPUS.is_dir():
         print(f"skipped: the shared corpus is not at {CORPUS}")
         return
-    from validation.corpus.driver import connect
-    from validation.corpus.worker import WarmAuditPlugin
+    from splinecad.validation.corpus.driver import connect
+    from splinecad.validation.corpus.worker import WarmAuditPlugin
 
     print(f"machine: {_load()} (the cores are shared with other sessions: figures are lower"
           " bounds of this machine's throughput)")
@@ -139,7 +139,7 @@ def main() -> None:
                 client.close()
                 cluster.close()
         # the in-process audit of the tiny file, warm, for the overhead's baseline
-        from validation.audit import audit_file
+        from splinecad.validation.audit import audit_file
 
         tiny = work / "tiny" / "t0000.step"
         audit_file(tiny)

@@ -49,7 +49,7 @@ def per_file() -> list[tuple[str, float, int, float, float, float, float]]:
 
     from splinecad.step import _quiet_messages, read_step
     from splinecad.step_syntax import check_bspline_curves, scan
-    from validation.audit import audit_file
+    from splinecad.validation.audit import audit_file
 
     rows = []
     for path in _files():
@@ -84,7 +84,7 @@ def fit(rows: list[tuple[str, float, int, float, float, float, float]]) -> np.nd
 
 
 def whole_corpus(jobs: int) -> tuple[float, int, int]:
-    from validation.audit import validate_files
+    from splinecad.validation.audit import validate_files
 
     with tempfile.TemporaryDirectory() as folder:
         t0 = time.perf_counter()
@@ -99,8 +99,8 @@ def whole_corpus(jobs: int) -> tuple[float, int, int]:
 
 def worker_overhead() -> tuple[float, float]:
     from splinecad import BSplineCurve, knots, step
-    from validation.audit import audit_file
-    from validation.audit_worker import AuditWorker
+    from splinecad.validation.audit import audit_file
+    from splinecad.validation.audit_worker import AuditWorker
 
     with tempfile.TemporaryDirectory() as folder:
         c = BSplineCurve([[0, 0, 0], [1, 2, 0], [3, 2, 1], [4, 0, 0]],

@@ -47,7 +47,7 @@ def _version() -> str:
 
 def _category_list(text: str) -> list[str]:
     """``--category`` values: known names or ``prefix*``, comma-separated; never empty."""
-    from validation.cases import CATEGORIES, parse_categories
+    from splinecad.validation.cases import CATEGORIES, parse_categories
 
     parts = [p.strip() for p in text.split(",")]
     if not text.strip() or not any(parts):
@@ -138,25 +138,25 @@ def _progress(args: argparse.Namespace) -> bool:
 
 def _validate(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     if args.list_categories:
-        from validation.cases import CATEGORIES
+        from splinecad.validation.cases import CATEGORIES
 
         print("\n".join(CATEGORIES))
         return 0
-    from validation.corpus.cli import wants_corpus
+    from splinecad.validation.corpus.cli import wants_corpus
 
     if wants_corpus(args):
-        from validation.corpus.cli import run as run_corpus
+        from splinecad.validation.corpus.cli import run as run_corpus
 
         return run_corpus(args, progress=_progress(args))
     if args.files:
-        from validation.audit import validate_files
+        from splinecad.validation.audit import validate_files
 
         kwargs: dict[str, Any] = {"progress": _progress(args), "jobs": args.jobs,
                                   "timeout": float(args.timeout)}
         if args.report is not None:
             kwargs["report_dir"] = args.report
         return int(validate_files(args.files, **kwargs))
-    from validation.runner import DEFAULT_CASES, occt_problem, validate_battery
+    from splinecad.validation.runner import DEFAULT_CASES, occt_problem, validate_battery
 
     if not args.without_occt:
         problem = occt_problem()

@@ -21,10 +21,10 @@ from splinecad import BSplineCurve, knots
 
 pytest.importorskip("OCP")
 from splinecad import step  # noqa: E402
-from validation import audit  # noqa: E402
-from validation.audit_curve import file_quality, kernel_agreement  # noqa: E402
-from validation.audit_report import display_names  # noqa: E402
-from validation.audit_worker import AuditWorker  # noqa: E402
+from splinecad.validation import audit  # noqa: E402
+from splinecad.validation.audit_curve import file_quality, kernel_agreement  # noqa: E402
+from splinecad.validation.audit_report import display_names  # noqa: E402
+from splinecad.validation.audit_worker import AuditWorker  # noqa: E402
 
 SMOOTH = BSplineCurve([[0, 0, 0], [1, 2, 0], [3, 2, 1], [4, 0, 0]], knots.clamped_uniform(4, 3), 3)
 
@@ -108,7 +108,7 @@ def test_exit_codes_say_which_kind_failed(tmp_path: Path,
     run = {"progress": False, "isolate": False, "out": io.StringIO()}
     assert audit.validate_files([str(good)], report_dir=tmp_path / "a", **run) == 0
     assert audit.validate_files([str(corrupt)], report_dir=tmp_path / "b", **run) == 1
-    import validation.audit as mod
+    import splinecad.validation.audit as mod
 
     def failing(curve, seed=0):  # type: ignore[no-untyped-def]
         return {"status": "fail", "vs_occt": 5.0, "vs_scipy": 0.1, "detail": "injected"}

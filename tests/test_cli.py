@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 
 from splinecad.cli import main
-from validation import checks as checks_mod
-from validation import runner
-from validation.checks.base import CheckResult
+from splinecad.validation import checks as checks_mod
+from splinecad.validation import runner
+from splinecad.validation.checks.base import CheckResult
 
 SMALL = ["--cases", "1", "--category", "bezier,periodic", "--category", "c2-natural",
          "--no-progress", "--jobs", "1"]

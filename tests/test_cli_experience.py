@@ -15,9 +15,9 @@ from pathlib import Path
 import pytest
 
 from splinecad.cli import EXIT_INTERRUPTED, main
-from validation import console, occt, runner
-from validation.checks import CHECKS
-from validation.progress import Progress
+from splinecad.validation import console, occt, runner
+from splinecad.validation.checks import CHECKS
+from splinecad.validation.progress import Progress
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = ["--cases", "1", "--jobs", "1", "--no-pictures", "--no-progress"]

@@ -16,9 +16,9 @@ from splinecad import knots as K
 from splinecad import strategies as sst
 from splinecad.continuity import continuity_report
 from splinecad.errors import DomainError, KnotVectorError
-from validation.cases import Case
-from validation.checks import run_checks
-from validation.checks.exact import exact_removal
+from splinecad.validation.cases import Case
+from splinecad.validation.checks import run_checks
+from splinecad.validation.checks.exact import exact_removal
 
 
 @st.composite

@@ -33,10 +33,10 @@ from distributed import Client  # noqa: E402
 
 from splinecad import BSplineCurve, knots  # noqa: E402
 from splinecad.step import write_step  # noqa: E402
-from validation.audit import audit_file  # noqa: E402
-from validation.corpus import discover, header, rows  # noqa: E402
-from validation.corpus.driver import run_corpus  # noqa: E402
-from validation.corpus.store import (  # noqa: E402
+from splinecad.validation.audit import audit_file  # noqa: E402
+from splinecad.validation.corpus import discover, header, rows  # noqa: E402
+from splinecad.validation.corpus.driver import run_corpus  # noqa: E402
+from splinecad.validation.corpus.store import (  # noqa: E402
     CorpusError,
     CorpusStore,
     curves_dataset,
@@ -49,7 +49,7 @@ ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
 FAULTS = '''
 import os, signal, time
-from validation.audit import audit_file
+from splinecad.validation.audit import audit_file
 
 def audit(path):
     name = os.path.basename(path)
@@ -167,7 +167,7 @@ def test_docstring_examples(module: str) -> None:
     import doctest
     import importlib
 
-    mod = importlib.import_module(f"validation.corpus.{module}")
+    mod = importlib.import_module(f"splinecad.validation.corpus.{module}")
     result = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.attempted > 0 and result.failed == 0
 

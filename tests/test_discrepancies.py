@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 
 from splinecad.cli import main
-from validation import discrepancies
-from validation.cases import make_case
+from splinecad.validation import discrepancies
+from splinecad.validation.cases import make_case
 
 pytestmark = pytest.mark.occt
 pytest.importorskip("OCP")

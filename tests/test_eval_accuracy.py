@@ -26,7 +26,7 @@ from hypothesis import strategies as st
 
 from splinecad import BSplineCurve, knots
 from splinecad import strategies as sst
-from validation.accuracy import EPS, exact_local, natural_scales
+from splinecad.validation.accuracy import EPS, exact_local, natural_scales
 
 #: splinecad's error bound in units of 2^-52 of the natural scale (measured worst: ~2.5,
 #: benchmarks/bench_accuracy.py)

@@ -16,13 +16,13 @@ import numpy as np
 import pytest
 
 from splinecad import BSplineCurve, knots
-from validation.fuzz import run
-from validation.fuzz.cases import Case
-from validation.fuzz.exact import EPS, compare, reference
-from validation.fuzz.generators import generate
-from validation.fuzz.oracles import derivatives as derivatives_oracle
-from validation.fuzz.report import deduplicate
-from validation.fuzz.worker import FAILURE_KINDS, base_namespace, run_case, run_isolated
+from splinecad.validation.fuzz import run
+from splinecad.validation.fuzz.cases import Case
+from splinecad.validation.fuzz.exact import EPS, compare, reference
+from splinecad.validation.fuzz.generators import generate
+from splinecad.validation.fuzz.oracles import derivatives as derivatives_oracle
+from splinecad.validation.fuzz.report import deduplicate
+from splinecad.validation.fuzz.worker import FAILURE_KINDS, base_namespace, run_case, run_isolated
 
 SLICE_SEED = 20261215
 SLICE_INPUTS = 300

@@ -13,7 +13,7 @@ from splinecad import BSplineCurve, knots
 from splinecad import strategies as sst
 from splinecad.conics import circle, ellipse
 from splinecad.errors import DimensionError, DomainError, SplineError
-from validation.checks.exact import exact_derivatives
+from splinecad.validation.checks.exact import exact_derivatives
 
 
 def exact_props(c: BSplineCurve, u: float) -> tuple[np.ndarray, float, float]:

@@ -23,7 +23,7 @@ from splinecad.errors import (
     SplineError,
     TangentError,
 )
-from validation.tolerance import derivative_bounds
+from splinecad.validation.tolerance import derivative_bounds
 
 pytest.importorskip("OCP")
 from splinecad import occ  # noqa: E402

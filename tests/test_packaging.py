@@ -42,7 +42,10 @@ def _source_copy(dest: Path) -> Path:
         pytest.skip("needs git to list the tracked files")
     for f in filter(None, files):
         src = ROOT / f
-        if src.is_file():
+        if src.is_symlink():  # splinecad/validation -> ../validation
+            (dest / f).parent.mkdir(parents=True, exist_ok=True)
+            os.symlink(os.readlink(src), dest / f)
+        elif src.is_file():
             (dest / f).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(src, dest / f)
     stray = dest / "validation-report"  # a report a user left in the clone
@@ -76,17 +79,21 @@ def _dist_file(whl: zipfile.ZipFile, name: str) -> str:
 
 def test_wheel_holds_the_packages_and_nothing_else(wheel: zipfile.ZipFile) -> None:
     names = set(wheel.namelist())
-    packages = [p.parent for top in ("splinecad", "validation")
-                for p in (ROOT / top).rglob("__init__.py")]
+    # the repository's validation/ is installed as splinecad.validation
+    packages = [(p.parent, top, prefix)
+                for top, prefix in (("splinecad", "splinecad"),
+                                    ("validation", "splinecad/validation"))
+                for p in (ROOT / top).rglob("__init__.py")
+                if top == "validation" or "validation" not in p.relative_to(ROOT / top).parts]
     assert len(packages) >= 3
-    for pkg in packages:
-        tracked = {str(p.relative_to(ROOT)) for p in pkg.glob("*.py")}
+    for pkg, top, prefix in packages:
+        tracked = {f"{prefix}/{p.relative_to(ROOT / top)}" for p in pkg.glob("*.py")}
         assert tracked and tracked <= names, sorted(tracked - names)
     assert "splinecad/py.typed" in names
     tops = {n.split("/")[0] for n in names}
     assert not any(t.startswith(("tests", "benchmarks", "examples", "validation-report"))
                    for t in tops), tops
-    assert {t for t in tops if not t.endswith(".dist-info")} == {"splinecad", "validation"}
+    assert {t for t in tops if not t.endswith(".dist-info")} == {"splinecad"}
 
 
 def test_wheel_metadata(wheel: zipfile.ZipFile) -> None:
@@ -103,8 +110,6 @@ def test_wheel_metadata(wheel: zipfile.ZipFile) -> None:
     assert "splinecad = splinecad.cli:main" in entry
 
 
-@pytest.mark.xfail(strict=True, reason="validation/ is installed top-level until it moves"
-                                       " under splinecad")
 def test_no_top_level_package_other_than_splinecad(wheel: zipfile.ZipFile) -> None:
     assert _dist_file(wheel, "top_level.txt").split() == ["splinecad"]
 
@@ -167,3 +172,16 @@ def test_wheel_installs_and_validates_in_a_fresh_venv(wheel: zipfile.ZipFile,
                          text=True, cwd=tmp_path, timeout=1800, check=False)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     assert "PASS" in res.stdout and (tmp_path / "report" / "report.html").is_file()
+
+
+def test_nothing_imports_the_top_level_validation_name() -> None:
+    # validation/ is installed as splinecad.validation only; importing it under a second
+    # name would load every module twice (two CheckResult classes, two caches)
+    import re
+
+    rx = re.compile(r"^\s*(from|import)\s+validation\b", re.M)
+    offenders = [str(p.relative_to(ROOT))
+                 for top in ("splinecad", "validation", "tests", "benchmarks", "examples")
+                 for p in (ROOT / top).rglob("*.py")
+                 if "splinecad/validation" not in p.as_posix() and rx.search(p.read_text())]
+    assert offenders == []

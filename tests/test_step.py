@@ -410,7 +410,7 @@ def test_corpus_higher_derivatives_agree_with_occt(step_corpus: list[Path]) -> N
     failed on a degree-4 curve of kicadStepUpMod__led0603.step where both sides'
     D3 exceeded that bound and OCCT's was the farther from the exact value.)
     """
-    from validation import accuracy as acc
+    from splinecad.validation import accuracy as acc
 
     rng = np.random.default_rng(0)
     tally = acc.Tally(3)
@@ -442,8 +442,8 @@ def test_corpus_kernel_agreement_within_bounds(step_corpus: list[Path]) -> None:
     """D0..D3 within the sum of the two kernels' rounding bounds, which come from each
     span's differenced control points (a fixed 1e-12 of the size fails D3 on good
     curves); beyond them exact arithmetic must show splinecad within its own bound."""
-    from validation.audit_curve import kernel_agreement
-    from validation.tolerance import derivative_bounds
+    from splinecad.validation.audit_curve import kernel_agreement
+    from splinecad.validation.tolerance import derivative_bounds
 
     total = 0
     for path in step_corpus:

@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 
 from splinecad import BSplineCurve
 from splinecad import strategies as sst
-from validation.cases import make_case
-from validation.tolerance import derivative_bounds, exact_derivatives, span_index
+from splinecad.validation.cases import make_case
+from splinecad.validation.tolerance import derivative_bounds, exact_derivatives, span_index
 
 
 def _errors(c: BSplineCurve, u: np.ndarray, side: str, n: int = 3) -> np.ndarray:

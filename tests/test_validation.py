@@ -12,12 +12,12 @@ from scipy.interpolate import BSpline
 
 from splinecad import BSplineCurve
 from splinecad import strategies as sst
-from validation import cases, report
-from validation.audit import audit_file
-from validation.checks import CHECKS, run_checks
-from validation.checks.base import TOL, Context
-from validation.checks.exact import exact_derivatives
-from validation.checks.properties import hull_violation
+from splinecad.validation import cases, report
+from splinecad.validation.audit import audit_file
+from splinecad.validation.checks import CHECKS, run_checks
+from splinecad.validation.checks.base import TOL, Context
+from splinecad.validation.checks.exact import exact_derivatives
+from splinecad.validation.checks.properties import hull_violation
 
 STATUSES = {"pass", "fail", "n/a", "skip", "error"}
 

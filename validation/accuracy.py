@@ -316,7 +316,7 @@ def compare(curve: BSplineCurve, params: list[tuple[float, str]], n: int, tally:
         points = None
         if evaluate is None and side == "right":  # the points-only path too
             points = curve(t)
-        from validation.tolerance import derivative_bounds
+        from splinecad.validation.tolerance import derivative_bounds
 
         bounds = derivative_bounds(curve, t, n, side=side)  # type: ignore[arg-type]
         for j, x in enumerate(xs):

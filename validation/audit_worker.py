@@ -22,7 +22,7 @@ from typing import Any
 _SERVE = """
 import sys
 sys.path[:0] = {paths!r}
-from validation.audit_worker import _serve
+from splinecad.validation.audit_worker import _serve
 _serve()
 """
 

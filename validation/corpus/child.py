@@ -35,7 +35,7 @@ from collections.abc import Callable
 from typing import Any
 
 #: The audit function the child runs, as "module:function".
-DEFAULT_AUDIT = "validation.audit:audit_file"
+DEFAULT_AUDIT = "splinecad.validation.audit:audit_file"
 #: How long a new child may take to import and warm up before it is declared broken.
 WARM_LIMIT = 600.0
 #: A child is replaced after this many files, or when its resident memory passes RSS_LIMIT
@@ -177,7 +177,7 @@ class AuditChild:
         c_read, p_write = os.pipe()
         p_read, c_write = os.pipe()
         err = tempfile.TemporaryFile()
-        cmd = [sys.executable, "-m", "validation.corpus.child", str(c_read), str(c_write),
+        cmd = [sys.executable, "-m", "splinecad.validation.corpus.child", str(c_read), str(c_write),
                self.audit, str(os.getpid()), "warm" if self.warm else "cold"]
 
         def popen() -> subprocess.Popen[bytes]:

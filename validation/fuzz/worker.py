@@ -10,6 +10,7 @@ worker restart.
 from __future__ import annotations
 
 import copy
+import faulthandler
 import os
 import pickle
 import re
@@ -178,6 +179,7 @@ def run_isolated(case: Case, base: dict[str, Any], limit: float) -> tuple[str, l
     pid = os.fork()
     if pid == 0:  # child
         os.close(r)
+        faulthandler.disable()  # its death is the finding; no traceback dump on stderr
         try:
             res = run_case(case, base)
             data = pickle.dumps(res)
