@@ -67,7 +67,7 @@ def cox_de_boor(knots: ArrayLike, i: int, degree: int, t: float, *,
     check_increasing(karr, "knots", KnotVectorError, strict=False)
     k = [float(x) for x in karr]
     p = as_count(degree, "degree")
-    i = as_count(i, "i")
+    i = as_count(i, "i", minimum=-(1 << 63))  # its range is checked below, against the knots
     x = as_real(t, "t")
     if side not in ("right", "left"):
         raise SplineError(f"side must be 'right' or 'left', got {side!r}")
