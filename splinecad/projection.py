@@ -135,7 +135,36 @@ def _chunk(curve: BSplineCurve, u: FloatArray, x: FloatArray, q: FloatArray) -> 
     best = np.sqrt(d2[np.arange(q.shape[0]), best_sample])
     _update(out, best, rows, t, dt)
     _branch_and_bound(curve, q, out, best)
+    _snap_to_knots(curve, q, out)
     return out
+
+
+def _snap_to_knots(curve: BSplineCurve, q: FloatArray, out: FloatArray) -> None:
+    """Move a result that lies within a hair of a knot onto the knot when that is no farther.
+
+    At a kink (a knot where C' jumps) the minimum is the knot itself, which Newton
+    approaches from one side and stops a few ulps short of; the knot is the exact
+    answer (both one-sided conditions hold there).
+    """
+    bp = curve._eval_data()["bp"]
+    if bp.size < 2:
+        return
+    near = 1e-9 * (bp[-1] - bp[0])
+    eps = np.finfo(float).eps
+    k = np.searchsorted(bp, out)
+    # every knot of a cluster of nearly coincident knots around the result is a candidate
+    for off in range(-4, 4):
+        cand = bp[np.clip(k + off, 0, bp.size - 1)]
+        close = (np.abs(cand - out) <= near) & (cand != out)
+        if not close.any():
+            continue
+        i = np.flatnonzero(close)
+        at_knot = curve(cand[i])
+        now = np.linalg.norm(curve(out[i]) - q[i], axis=-1)
+        there = np.linalg.norm(at_knot - q[i], axis=-1)
+        slack = 4 * eps * (np.abs(q[i]).max(axis=1) + np.abs(at_knot).max(axis=1))
+        take = there <= now + slack
+        out[i[take]] = cand[i][take]
 
 
 def _update(out: FloatArray, best: FloatArray, rows: NDArray[np.intp], t: FloatArray,

@@ -261,6 +261,15 @@ def closest_point(ctx: Context) -> CheckResult:
              for side in (left, right))
     resid = np.maximum(np.maximum(f_l, 0.0), np.maximum(-f_r, 0.0))
     resid = np.maximum(resid - 4 * np.spacing(np.abs(u)) * fp, 0.0)
+    # f may change sign within a few ulps of u (next to a cluster of nearly coincident
+    # knots C'' grows like 1/h^2 there): the parameter is then as resolved as a float
+    # parameter can be resolved, the distance at rounding level from the minimum
+    for sign in (1.0, -1.0):
+        nxt = np.clip(u + sign * 8 * np.spacing(np.abs(u)), ctx.a, ctx.b)
+        dn = c.derivatives(nxt, 1, side="right" if sign > 0 else "left")
+        f_n = np.einsum("ij,ij->i", dn[:, 1], dn[:, 0] - q)
+        flips = (f_r < 0) & (f_n >= 0) if sign > 0 else (f_l > 0) & (f_n <= 0)
+        resid[flips & (nxt != u)] = 0.0
     # next to a jump the infimum over the piece before it is not attained: the result
     # approaches the jump from inside (its distance is then checked against the samples)
     inner, mults = ctx.interior_knots()
