@@ -416,7 +416,7 @@ def write_step(curves_or_shapes: Any, path: str | os.PathLike[str], *,
     StepError
         The folder does not exist or is not writable, or OCCT fails.
     InputTypeError
-        Something that is neither a curve nor a shape.
+        Something that is neither a curve nor a shape, or a ``path`` that is not a path.
     DomainError
         A curve (or a B-spline edge of a shape) whose parameter range is shorter
         than OCCT's parametric confusion (1e-9): OCCT's reader would drop it.
@@ -427,6 +427,8 @@ def write_step(curves_or_shapes: Any, path: str | os.PathLike[str], *,
 
     if precision not in ("exact", "occt"):
         raise SplineError(f"precision must be 'exact' or 'occt', got {precision!r}")
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputTypeError(f"path must be a str or os.PathLike, got {type(path).__name__}")
     target = Path(path)
     folder = target.parent if str(target.parent) else Path(".")
     if not folder.is_dir():

@@ -384,6 +384,17 @@ def test_read_step_of_none():
         step.read_step(None)
 
 
+def test_write_step_path_none_is_an_input_type_error(tmp_path) -> None:
+    from splinecad import step
+    from splinecad.errors import InputTypeError
+
+    pytest.importorskip("OCP")
+    c = BSplineCurve([[0.0, 0, 0], [1.0, 1, 0]], [0, 0, 1, 1], 1)
+    with pytest.raises(InputTypeError, match="path must be a str or os.PathLike, got NoneType"):
+        step.write_step([c], None)  # type: ignore[arg-type]
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_valid_calls_next_to_the_refused_ones():
     # the same functions accept what is valid: whole floats, 0-d arrays, NumPy scalars
     assert knots.uniform(5.0, 2).size == 8
