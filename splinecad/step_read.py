@@ -29,6 +29,7 @@ import dataclasses
 import math
 import os
 import pickle
+import re
 import subprocess
 import sys
 import tempfile
@@ -42,7 +43,9 @@ from .bspline import BSplineCurve
 from .errors import NonFiniteError, SplineError, StepFileError
 from .occ import EdgeCurve
 from .step_graph import edge_curves, owners, set_curves
-from .step_syntax import StepModel, bspline_data, check_bspline_curves, repaired_text, scan
+from .step_repair import plan_repairs
+from .step_syntax import Ref, StepModel, bspline_data, check_bspline_curves, repaired_text, scan
+from .step_types import check_types
 
 __all__ = ["StepCurve", "StepProblem", "StepReadResult", "read_step", "DEFAULT_TIMEOUT"]
 
@@ -213,6 +216,11 @@ def read_step(path: str | os.PathLike[str], *, periodic: bool = True, convert: b
         return _finish(src, [], problems, errors, False)
     model = scan(data)
     bad = check_bspline_curves(model)
+    typed = check_types(model, skip=set(bad))
+    for p in typed:  # a B-spline curve entity that is not a complete instance
+        if p.entity is not None and p.entity in model.entities \
+                and model.entities[p.entity].is_bspline_curve():
+            bad.setdefault(p.entity, p.reason)
     problems = [StepProblem(name, p.entity, p.kind, p.reason, p.line) for p in model.problems]
     if problems and errors == "raise":
         raise _fail(src, problems)
@@ -221,15 +229,26 @@ def read_step(path: str | os.PathLike[str], *, periodic: bool = True, convert: b
         if not problems:
             problems.append(StepProblem(name, None, "structure", "no entities in DATA"))
         return _finish(src, [], problems, errors, False)
-    text, handled = repaired_text(model, bad)
+    top = max([*model.entities, *model.broken, 0]) + 1
+    plan = plan_repairs(model, [p for p in typed if p.entity not in bad], next_id=top)
+    text, handled = repaired_text(model, bad, plan.edits, plan.extra, plan.next_id)
+    handled |= {p.entity for p in typed if p.entity is not None}
     cleared = all(p.entity in handled for p in model.problems)
+    recs: list[StepCurve] | None = None
+    isolated = False
     if cleared:
         recs, more = _read_checked(src, model, text, bad, convert)
-        isolated = False
-    else:
+        if recs is None and errors == "raise":  # OCCT's parser failed: do not transfer
+            return _finish(src, [], problems + more, errors, False)
+    if recs is None:
         recs, more = _read_isolated(src, text, bad, convert, timeout)
         isolated = True
     problems += more
+    if plan.changed or plan.removed:
+        recs = _without_repaired(name, model, recs, plan.changed | plan.removed, problems,
+                                 plan.edits)
+    if problems:
+        _name_the_missing(name, model, recs, bad, problems)
     if periodic:
         from .step import _as_closed
 
@@ -251,10 +270,96 @@ def _reperiodized(rec: StepCurve, as_closed: Any) -> StepCurve:
     return rec if closed is None else dataclasses.replace(rec, curve=closed)
 
 
+def _without_repaired(name: str, model: StepModel, recs: list[StepCurve], touched: set[int],
+                      problems: list[StepProblem], edits: dict[int, str]) -> list[StepCurve]:
+    """The records whose EDGE_CURVE does not depend on an entity the repair changed or
+    removed; each B-spline curve so left out, or no longer used by the entity the repair
+    changed, is named in ``problems``."""
+    refs = model.referrers()
+    above = set(touched)
+    stack = list(touched)
+    while stack:
+        for u in refs.get(stack.pop(), ()):
+            if u not in above:
+                above.add(u)
+                stack.append(u)
+    edges = edge_curves(model)
+    hit = {e for e in above if e in edges}
+    reported: set[int] = set()
+    for e in sorted(hit):
+        c = edges[e].curve
+        ent = model.entities.get(c) if c is not None else None
+        if ent is None or not ent.is_bspline_curve() or c in reported:
+            continue
+        reported.add(ent.id)
+        cause = touched & _below(model, e)
+        why = f"#{min(cause)}" if cause else "a malformed entity"
+        problems.append(StepProblem(name, c, "transfer", f"left out: its EDGE_CURVE #{e} depends"
+                                    f" on {why}, which is malformed",
+                                    model.line_of(ent.start)))
+    kept = [r for r in recs if r.edge_entity not in hit]
+    present = {r.entity for r in kept}
+    for t in sorted(touched):
+        before = set(model.entities[t].refs) if t in model.entities else set()
+        after = {int(x) for x in re.findall(r"#(\d+)", edits.get(t, ""))[1:]}
+        for c in sorted(before - after):
+            ent = model.entities.get(c)
+            if ent is None or not ent.is_bspline_curve() or c in present or c in reported:
+                continue
+            reported.add(c)
+            problems.append(StepProblem(name, c, "transfer", f"left out: #{t}, which uses it,"
+                                        " is malformed", model.line_of(ent.start)))
+    unknown = [r for r in kept if r.entity is None and r.edge_entity is None]
+    if unknown:  # curves OCCT made that no entity accounts for: not vouched for after a repair
+        problems.append(StepProblem(name, None, "transfer", f"left out: {len(unknown)} curve(s)"
+                                    " OpenCASCADE built that match no entity of the file"
+                                    " (the file was repaired)"))
+        kept = [r for r in kept if not (r.entity is None and r.edge_entity is None)]
+    return kept
+
+
+def _name_the_missing(name: str, model: StepModel, recs: list[StepCurve], bad: dict[int, str],
+                      problems: list[StepProblem]) -> None:
+    """In a file with problems: each 3-D B-spline curve entity that gave no curve and that no
+    problem names yet (what used it may be the corrupted reference) becomes a problem."""
+    named = {p.entity for p in problems} | set(bad) | {r.entity for r in recs}
+    for e in model.entities.values():
+        if e.id in named or not e.is_bspline_curve():
+            continue
+        base = e.parts.get("B_SPLINE_CURVE") if e.complex else next(iter(e.parts.values()))
+        cps = base[2 if not e.complex else 1] if base and len(base) > 2 else None
+        first = model.entities.get(int(cps[0])) if isinstance(cps, list) and cps \
+            and isinstance(cps[0], Ref) else None
+        vals = first.parts.get("CARTESIAN_POINT") if first is not None else None
+        if not vals or not isinstance(vals[-1], list) or len(vals[-1]) != 3:
+            continue  # a pcurve's 2-D curve: never a record of its own
+        problems.append(StepProblem(name, e.id, "transfer", "this B-spline curve gave no curve:"
+                                    " nothing in the file uses it, or what used it is"
+                                    " malformed", model.line_of(e.start)))
+
+
+def _below(model: StepModel, eid: int, depth: int = 6) -> set[int]:
+    out: set[int] = set()
+    frontier = [eid]
+    for _ in range(depth):
+        nxt = []
+        for r in frontier:
+            e = model.entities.get(r)
+            if e is None:
+                continue
+            for x in e.refs:
+                if x not in out:
+                    out.add(x)
+                    nxt.append(x)
+        frontier = nxt
+    return out | {eid}
+
+
 # -- OCCT in this process ----------------------------------------------------------------
 def _read_checked(src: Path, model: StepModel, text: str, bad: dict[int, str],
-                  convert: bool) -> tuple[list[StepCurve], list[StepProblem]]:
-    """OCCT's reader on ``text`` (the file, or its repaired copy), the curves named."""
+                  convert: bool) -> tuple[list[StepCurve] | None, list[StepProblem]]:
+    """OCCT's reader on ``text`` (the file, or its repaired copy), the curves named; None
+    when OCCT's parser failed on the file (its transfer may then crash: not here)."""
     if text is model.text:
         return _occt_read(src, src, model, bad, convert)
     folder = tempfile.mkdtemp(prefix="splinecad-step-")
@@ -268,7 +373,8 @@ def _read_checked(src: Path, model: StepModel, text: str, bad: dict[int, str],
 
 
 def _occt_read(src: Path, file: Path, model: StepModel, bad: dict[int, str],
-               convert: bool) -> tuple[list[StepCurve], list[StepProblem]]:
+               convert: bool, isolated: bool = False
+               ) -> tuple[list[StepCurve] | None, list[StepProblem]]:
     from OCP.IFSelect import IFSelect_ReturnStatus
     from OCP.STEPControl import STEPControl_Reader
 
@@ -288,6 +394,10 @@ def _occt_read(src: Path, file: Path, model: StepModel, bad: dict[int, str],
         if omodel.NbEntities() != len(ids):
             ids = []  # OCCT saw other records than the scan: no entity ids
         problems += _occt_fails(name, reader, ids)
+        if problems and not isolated:
+            # the scan passed, OCCT's parser did not: it keeps nulls for what it could not
+            # read, which its transfer may dereference (SIGSEGV); only a child goes on
+            return None, problems
         reader.TransferRoots()
         shape = reader.OneShape()
         from .occ import bspline_edges
@@ -499,7 +609,7 @@ def _child_main() -> None:
     sys.stdout = sys.stderr
     text = Path(file).read_bytes()
     model = scan(text)
-    recs, problems = _occt_read(Path(name), Path(file), model, bad, convert)
-    recs = [dataclasses.replace(r, edge=None) for r in recs]
+    recs, problems = _occt_read(Path(name), Path(file), model, bad, convert, isolated=True)
+    recs = [dataclasses.replace(r, edge=None) for r in recs or []]
     out.write(pickle.dumps((recs, problems)))
     out.flush()

@@ -604,32 +604,41 @@ def _type_label(e: Entity) -> str:
 PLACEHOLDER_KNOT = 0.31830988618379069
 
 
-def repaired_text(model: StepModel, bad: dict[int, str]) -> tuple[str, set[int]]:
+def repaired_text(model: StepModel, bad: dict[int, str], edits: dict[int, str] | None = None,
+                  extra: list[str] | None = None, next_id: int = 0) -> tuple[str, set[int]]:
     """The text with each bad B-spline curve entity replaced by a valid degree-1 curve on two
     new points, and the broken entities that only bad ones use left out, so that one bad
     entity does not stop OCCT's transfer of the rest; and the ids so handled.  The reader
-    drops the edges on such a placeholder.  The entities keep their order (the new points
-    go at the end of the DATA section)."""
-    if not bad and not model.broken:
+    drops the edges on such a placeholder.  ``edits`` (entity id -> new statement, "" to
+    remove it) and ``extra`` (new statements) come from
+    :func:`splinecad.step_repair.plan_repairs`; new ids start at ``next_id`` or after the
+    largest.  The entities keep their order (the new ones go at the end of the DATA
+    section)."""
+    edits = {k: v for k, v in (edits or {}).items() if k not in bad}
+    extra = list(extra or [])
+    if not bad and not model.broken and not edits and not extra:
         return model.text, set()
     refs = model.referrers()
     drop = {eid for eid in model.broken if eid not in bad
             and all(r in bad for r in refs.get(eid, []))}
-    if not bad and not drop:
+    if not bad and not drop and not edits and not extra:
         return model.text, set()
-    next_id = max([*model.entities, *model.broken, 0]) + 1
+    next_id = max([*model.entities, *model.broken, next_id - 1, 0]) + 1
     spans = []
-    for eid in [*bad, *drop]:
+    for eid in [*bad, *drop, *edits]:
         e = model.entities.get(eid)
         span = (e.start, e.end) if e is not None else model.broken[eid][:2]
         spans.append((span[0], span[1], eid))
     pieces = []
-    extra = []
     pos = 0
     for start, end, eid in sorted(spans):
         pieces.append(model.text[pos:start])
         pos = end
         if eid in drop:
+            continue
+        if eid in edits:
+            if edits[eid]:
+                pieces.append("\n" + edits[eid])
             continue
         two_d = any("DEFINITIONAL_REPRESENTATION" in model.entities[r].parts
                     or "PCURVE" in model.entities[r].parts
@@ -637,11 +646,12 @@ def repaired_text(model: StepModel, bad: dict[int, str]) -> tuple[str, set[int]]
         zero, one = ("0.,0.", "1.,0.") if two_d else ("0.,0.,0.", "1.,0.,0.")
         a, b = next_id, next_id + 1
         next_id += 2
-        extra.append(f"#{a}=CARTESIAN_POINT('',({zero}));\n#{b}=CARTESIAN_POINT('',({one}));\n")
+        extra.append(f"#{a}=CARTESIAN_POINT('',({zero}));\n#{b}=CARTESIAN_POINT('',({one}));")
         pieces.append(f"\n#{eid}=B_SPLINE_CURVE_WITH_KNOTS('',1,(#{a},#{b}),.UNSPECIFIED.,.F.,"
                       f".F.,(2,2),(0.,{PLACEHOLDER_KNOT!r}),.UNSPECIFIED.);")
     tail = model.text[pos:]
     m = re.search(r"(?m)^\s*ENDSEC\s*;", tail)
     at = m.start() if m is not None else len(tail)
-    pieces.append(tail[:at] + "\n" + "".join(extra) + tail[at:])
-    return "".join(pieces), set(bad) | drop
+    added = "".join(x + "\n" for x in extra)
+    pieces.append(tail[:at] + "\n" + added + tail[at:])
+    return "".join(pieces), set(bad) | drop | set(edits)

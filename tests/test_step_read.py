@@ -15,7 +15,6 @@ from __future__ import annotations
 import json
 import os
 import pathlib
-import random
 import re
 import subprocess
 import sys
@@ -213,72 +212,48 @@ def test_scan_finds_the_problems() -> None:
 
 
 # -- generated edits ---------------------------------------------------------------------
-def _generated(text: str, n: int, seed: int) -> list[tuple[str, str]]:
-    rng = random.Random(seed)
-    lines = text.splitlines(keepends=True)
-    delims = [j for j, ch in enumerate(text) if ch in "(),;='"]
-    out = []
-    for k in range(n):
-        kind = ("trunc", "del", "dup", "delim")[k % 4]
-        if kind == "trunc":
-            j = rng.randrange(len(text))
-            out.append((f"truncated at {j}", text[:j]))
-        elif kind == "del":
-            i = rng.randrange(len(lines))
-            out.append((f"line {i + 1} deleted", "".join(lines[:i] + lines[i + 1:])))
-        elif kind == "dup":
-            i = rng.randrange(len(lines))
-            out.append((f"line {i + 1} duplicated", "".join(lines[: i + 1] + lines[i:])))
-        else:
-            j = rng.choice(delims)
-            new = rng.choice(["", "(", ")", ",", ";", "=", "'"])
-            out.append((f"{text[j]!r} at {j} -> {new!r}", text[:j] + new + text[j + 1:]))
-    return out
+def _edit_run(files: list[Path], n: int, out: Path) -> list[dict]:  # type: ignore[type-arg]
+    """splinecad.validation.step_edits in a fresh process (it forks one child per edit)."""
+    res = subprocess.run([sys.executable, "-m", "splinecad.validation.step_edits", "--edits",
+                          str(n), "--json", str(out), *map(str, files)], capture_output=True,
+                         text=True, timeout=3600,
+                         env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
+    assert out.exists(), res.stdout[-2000:] + res.stderr[-3000:]
+    return list(json.loads(out.read_text()))
+
+
+def _judge_rows(rows: list[dict]) -> None:  # type: ignore[type-arg]
+    bad = [r for r in rows if r["outcome"] in ("crash", "hang", "escaped", "unnamed-error")]
+    assert not bad, bad[:5]
+    for r in rows:
+        if r["kind"] == "retype":  # a clean error naming the entity, or a legal retyping
+            assert r["lost"] == [], r
+        elif r["outcome"] == "changed":
+            raise AssertionError(f"an edit changed the curves without an error: {r}")
 
 
 def test_generated_edits_never_crash_or_hang(tmp_path: Path) -> None:
-    """Each edit: read_step raises StepFileError exactly when errors='collect' lists
-    problems; a clean read gives the two curves bit for bit; nothing crashes (the child
-    running them all would die) or hangs (time limit)."""
-    curves = _two_curves()
-    text = step.write_step(curves, tmp_path / "ok.step").read_text()
-    n = int(os.environ.get("SPLINECAD_STEP_EDITS", "16"))
-    edits = _generated(text, n, seed=1)
-    folder = tmp_path / "edits"
-    folder.mkdir()
-    for k, (_, body) in enumerate(edits):
-        (folder / f"{k}.step").write_text(body)
-    # collect mode runs OCCT (in a child when the scan cannot clear the file): a few of them
-    collect = list(range(0, len(edits), 4 if n <= 16 else 1))
-    res = _run(f"""
-        import json
-        from pathlib import Path
-        from splinecad import step
-        from splinecad.errors import StepFileError
-        out = []
-        for k in range({len(edits)}):
-            path = Path({str(folder)!r}) / f"{{k}}.step"
-            try:
-                step.read_step(path)
-                raised = ""
-            except StepFileError as exc:
-                raised = str(exc)
-            row = [raised, None]
-            if k in {collect!r}:
-                col = step.read_step(path, errors="collect", timeout=120)
-                row[1] = [len(col.problems), [r.curve.degree for r in col.curves]]
-            out.append(row)
-        print(json.dumps(out))
-    """, timeout=1800)
-    assert res.returncode == 0, res.stderr[-3000:]
-    out = json.loads(res.stdout.strip().splitlines()[-1])
-    for (name, _), (raised, col) in zip(edits, out):
-        if col is not None:
-            assert bool(raised) == bool(col[0]), name
-            if not col[0]:
-                assert sorted(col[1]) == [2, 3], name
-        if raised:
-            assert "problem" in raised, (name, raised)
+    """Truncations, deleted and duplicated lines, changed delimiters and retyped references
+    of a written file, each read in its own child with a time limit: no crash, no hang, a
+    StepFileError naming the file (and the retyped entity) or the same curves bit for bit;
+    with errors='collect' no curve lost without a problem naming it.
+    SPLINECAD_STEP_EDITS=N runs N edits (default: a CI slice of 15)."""
+    step.write_step(_two_curves(), tmp_path / "ok.step")
+    n = int(os.environ.get("SPLINECAD_STEP_EDITS", "15"))
+    rows = _edit_run([tmp_path / "ok.step"], n, tmp_path / "rows.json")
+    assert len(rows) == n
+    _judge_rows(rows)
+    assert {r["kind"] for r in rows} == {"trunc", "del", "dup", "delim", "retype"}
+
+
+def test_generated_edits_of_a_corpus_file(step_corpus: list[Path], tmp_path: Path) -> None:
+    """The same on a real file with topology (edges, faces, pcurves): retyped references
+    there reach OCCT's topology transfer."""
+    src = next((p for p in step_corpus if p.name == "occt-screw.step"), None)
+    if src is None:
+        pytest.skip("occt-screw.step not in the corpus")
+    n = max(5, int(os.environ.get("SPLINECAD_STEP_EDITS", "5")) // 2)
+    _judge_rows(_edit_run([src], n, tmp_path / "rows.json"))
 
 
 # -- round trips (repro_step_exact_knots_merged.py, repro_step_short_domain_lost.py) -------

@@ -1,0 +1,263 @@
+"""Generated corruptions of STEP files, each read in a forked child with a time limit.
+
+Edits (:func:`generate`): truncations, deleted and duplicated lines, changed delimiters,
+and reference retyping (one reference of an entity pointed at an entity of another type:
+an ``EDGE_CURVE`` on a ``CARTESIAN_POINT``, a ``LINE`` on a point for its vector).  Each
+edited file goes through ``read_step`` (``errors="raise"`` and ``"collect"``) in a child
+forked from a warm parent (OCCT and splinecad already imported), killed after ``timeout``
+seconds.  Outcomes (:func:`run_edits`):
+
+``error``
+    a ``StepFileError`` naming the file (and, for a retyping, the edited entity ``#id``);
+``equal``
+    a clean read whose curves are those of the unedited file, bit for bit;
+``changed``
+    a clean read with other curves: acceptable only where the edit is legal STEP (a
+    retyping to a type the schema allows there);
+``crash``, ``hang``, ``escaped``
+    the child died, did not answer in time, or raised something else: always failures;
+``lost``
+    with ``errors="collect"`` a curve of the unedited file is missing or different and no
+    problem names its entity or edge.
+
+Run a large set: ``python -m splinecad.validation.step_edits --edits 400 [FILES]``
+(default: the shared corpus).
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import random
+import re
+import signal
+import sys
+import tempfile
+import time
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+__all__ = ["generate", "fingerprints", "run_edits", "main"]
+
+KINDS = ("trunc", "del", "dup", "delim", "retype")
+_REF = re.compile(r"#(\d+)")
+
+
+def generate(text: str, n: int, seed: int, kinds: tuple[str, ...] = KINDS
+             ) -> list[tuple[str, str, int | None]]:
+    """``n`` edits of ``text``: (description, edited text, the edited entity id or None)."""
+    from splinecad.step_syntax import scan
+
+    rng = random.Random(seed)
+    lines = text.splitlines(keepends=True)
+    delims = [j for j, ch in enumerate(text) if ch in "(),;='"]
+    model = scan(text)
+    by_type: dict[str, list[int]] = {}
+    for e in model.entities.values():
+        by_type.setdefault(" ".join(sorted(e.types)), []).append(e.id)
+    holders = [e for e in model.entities.values() if e.refs]
+    out: list[tuple[str, str, int | None]] = []
+    for k in range(n):
+        kind = kinds[k % len(kinds)]
+        if kind == "trunc":
+            j = rng.randrange(len(text))
+            out.append((f"truncated at {j}", text[:j], None))
+        elif kind == "del":
+            i = rng.randrange(len(lines))
+            out.append((f"line {i + 1} deleted", "".join(lines[:i] + lines[i + 1:]), None))
+        elif kind == "dup":
+            i = rng.randrange(len(lines))
+            out.append((f"line {i + 1} duplicated", "".join(lines[: i + 1] + lines[i:]), None))
+        elif kind == "delim":
+            j = rng.choice(delims)
+            new = rng.choice(["", "(", ")", ",", ";", "=", "'"])
+            out.append((f"{text[j]!r} at {j} -> {new!r}", text[:j] + new + text[j + 1:], None))
+        elif holders:
+            e = rng.choice(holders)
+            stmt = text[e.start:e.end]
+            hits = list(_REF.finditer(stmt))[1:]  # (the first is the entity's own label)
+            m = rng.choice(hits)
+            old = model.entities.get(int(m.group(1)))
+            mine = " ".join(sorted(old.types)) if old is not None else ""
+            other = rng.choice([t for t in by_type if t != mine])
+            target = rng.choice(by_type[other])
+            edited = stmt[:m.start()] + f"#{target}" + stmt[m.end():]
+            out.append((f"#{e.id} {e.types[0]}: #{m.group(1)} -> #{target} {other}",
+                        text[:e.start] + edited + text[e.end:], e.id))
+    return out
+
+
+def _key(rec: Any) -> str:
+    return f"{rec.entity}/{rec.edge_entity}/{rec.first!r}/{rec.last!r}"
+
+
+def _print(rec: Any) -> str:
+    import numpy as np
+
+    c = rec.curve
+    h = hashlib.sha1()
+    for a in (c.knots, c.control_points, c.weights if c.weights is not None else []):
+        h.update(np.ascontiguousarray(a, dtype=float).tobytes())
+    h.update(f"{c.degree}/{c.is_periodic}/{rec.reversed}".encode())
+    return h.hexdigest()
+
+
+def fingerprints(recs: list[Any]) -> dict[str, str]:
+    """Each record's key (entity, edge, range) -> a digest of its curve's exact data."""
+    return {_key(r): _print(r) for r in recs}
+
+
+def _judge(path: Path, clean: dict[str, str], entity: int | None) -> dict[str, Any]:
+    from splinecad import step
+    from splinecad.errors import StepFileError
+
+    out: dict[str, Any] = {}
+    try:
+        recs = step.read_step(path)
+        out["raised"] = ""
+        out["read"] = fingerprints(recs) == clean
+    except StepFileError as exc:
+        out["raised"] = str(exc)
+    col = step.read_step(path, errors="collect")
+    named = {p.entity for p in col.problems if p.entity is not None}
+    got = fingerprints(col.curves)
+    lost = []
+    for key, digest in clean.items():
+        if got.get(key) == digest:
+            continue
+        ent, edge = key.split("/")[:2]
+        if not ({int(x) for x in (ent, edge) if x != "None"} & named):
+            lost.append(key)
+    out["lost"] = lost
+    out["problems"] = len(col.problems)
+    out["first"] = col.problems[0].entity if col.problems else None
+    return out
+
+
+def _in_child(path: Path, clean: dict[str, str], entity: int | None,
+              timeout: float) -> dict[str, Any]:
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: judge, answer, exit without cleanup
+        os.close(r)
+        try:
+            res = _judge(path, clean, entity)
+        except BaseException as exc:  # noqa: BLE001 - reported as "escaped"
+            res = {"escaped": f"{type(exc).__name__}: {exc}"[:300]}
+        os.write(w, json.dumps(res).encode())
+        os._exit(0)
+    os.close(w)
+    chunks = []
+    start = time.monotonic()
+    import select
+
+    while True:
+        left = timeout - (time.monotonic() - start)
+        if left <= 0:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+            os.close(r)
+            return {"hang": True}
+        ready, _, _ = select.select([r], [], [], left)
+        if not ready:
+            continue
+        data = os.read(r, 1 << 16)
+        if not data:
+            break
+        chunks.append(data)
+    os.close(r)
+    _, status = os.waitpid(pid, 0)
+    if not chunks:
+        return {"crash": f"status {status}"}
+    return dict(json.loads(b"".join(chunks)))
+
+
+def classify(res: dict[str, Any], path: Path, entity: int | None) -> str:
+    if "hang" in res:
+        return "hang"
+    if "crash" in res:
+        return "crash"
+    if "escaped" in res:
+        return "escaped"
+    if res["raised"]:
+        msg = res["raised"]
+        if str(path) not in msg or (entity is not None and f"#{entity}" not in msg):
+            return "unnamed-error"
+        return "error"
+    return "equal" if res.get("read") else "changed"
+
+
+def run_edits(files: list[Path], n: int, seed: int = 1, timeout: float = 120.0,
+              folder: Path | None = None, kinds: tuple[str, ...] = KINDS,
+              progress: bool = False) -> list[dict[str, Any]]:
+    """``n`` edits spread over ``files``, each judged in a forked child; one row per edit."""
+    from splinecad import step
+
+    folder = Path(folder or tempfile.mkdtemp(prefix="splinecad-edits-"))
+    folder.mkdir(parents=True, exist_ok=True)
+    rows: list[dict[str, Any]] = []
+    per = [n // len(files) + (1 if i < n % len(files) else 0) for i in range(len(files))]
+    for f, count in zip(files, per):
+        if not count:
+            continue
+        text = f.read_text(encoding="latin-1")
+        clean = fingerprints(step.read_step(f))
+        for k, (name, body, entity) in enumerate(generate(text, count, seed, kinds)):
+            path = folder / f"{f.stem}-{k}{f.suffix}"
+            path.write_text(body, encoding="latin-1")
+            res = _in_child(path, clean, entity, timeout)
+            outcome = classify(res, path, entity)
+            rows.append({"file": f.name, "edit": name, "kind": "retype" if entity is not None
+                         else _kind_of(name), "entity": entity, "outcome": outcome,
+                         "lost": res.get("lost", []), "first_problem": res.get("first")})
+            if progress and sys.stderr.isatty():
+                print(f"\r{len(rows)}/{n} {f.name}", end="", file=sys.stderr)
+            path.unlink()
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m splinecad.validation.step_edits",
+                                 description=__doc__.split("\n\n")[0])
+    ap.add_argument("files", nargs="*", type=Path)
+    ap.add_argument("--edits", type=int, default=int(os.environ.get("SPLINECAD_STEP_EDITS",
+                                                                    "100")))
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--timeout", type=float, default=120.0)
+    ap.add_argument("--json", type=Path, help="write every row here")
+    args = ap.parse_args(argv)
+    files = args.files or sorted(
+        p for p in (Path(__file__).resolve().parents[2] / "shared" / "corpus" / "step").glob("*")
+        if p.suffix.lower() in (".step", ".stp"))
+    t0 = time.perf_counter()
+    rows = run_edits(files, args.edits, args.seed, args.timeout, progress=True)
+    wall = time.perf_counter() - t0
+    counts = Counter(r["outcome"] for r in rows)
+    by_kind = Counter((r["kind"], r["outcome"]) for r in rows)
+    lost = sum(1 for r in rows if r["lost"])
+    print(f"\n{len(rows)} edits over {len(files)} files in {wall:.0f} s: "
+          + ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
+          + f"; collect lost an unnamed curve in {lost}")
+    for (kind, outcome), v in sorted(by_kind.items()):
+        print(f"  {kind:8s} {outcome:14s} {v}")
+    if args.json:
+        args.json.write_text(json.dumps(rows, indent=1))
+    bad = counts["crash"] + counts["hang"] + counts["escaped"] + counts["unnamed-error"]
+    return 1 if bad else 0
+
+
+def _kind_of(edit: str) -> str:
+    if edit.startswith("truncated"):
+        return "trunc"
+    if edit.endswith("deleted"):
+        return "del"
+    if edit.endswith("duplicated"):
+        return "dup"
+    return "delim"
+
+
+if __name__ == "__main__":
+    sys.exit(main())
