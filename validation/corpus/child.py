@@ -256,7 +256,8 @@ class AuditChild:
         self._ready = True
 
     def call(self, command: str, arg: Any, timeout: float | None) -> Any:
-        """Run ``command`` ("audit" or "pictures") on ``arg``; the result or the child's error.
+        """Run ``command`` ("audit", "pictures" or "use") on ``arg``; the result or the child's
+        error.
 
         Raises :class:`ChildTimeout` (the child is killed) after ``timeout`` seconds
         and :class:`ChildDied` when the process dies; the next call starts a new one.
@@ -278,6 +279,17 @@ class AuditChild:
         if kind == "exc":
             raise RuntimeError(value)
         return value
+
+    def use(self, audit: str, timeout: float | None = WARM_LIMIT) -> None:
+        """Make ``audit`` ("module:function") the function of the next "audit" calls.
+
+        The process stays (OCCT and the kernels stay loaded): only the module of
+        the new function is imported.  Raises ``RuntimeError`` when it cannot be
+        loaded (the process keeps its previous function).
+        """
+        if audit != self.audit:
+            self.call("use", audit, timeout)
+            self.audit = audit
 
     def kill(self) -> None:
         if self.proc is not None and self.proc.poll() is None:
@@ -423,6 +435,18 @@ def picture(c: Any, title: str) -> bytes:
     return buf.getvalue()
 
 
+def _cpu() -> float:
+    """CPU seconds of this process (all threads) and of its finished children.
+
+    The audit may read a file in a child of its own (``read_step``'s isolated
+    reader): that CPU belongs to the file too.
+    """
+    import resource
+
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + kids.ru_utime + kids.ru_stime
+
+
 def main(argv: list[str]) -> int:
     """The child's loop: ``python -m validation.corpus.child RFD WFD AUDIT PARENT warm|cold``."""
     rfd, wfd, spec, parent = int(argv[0]), int(argv[1]), argv[2], int(argv[3])
@@ -436,17 +460,23 @@ def main(argv: list[str]) -> int:
         _send(wfd, ("error", f"{type(exc).__name__}: {exc}"))
         return 1
     _send(wfd, ("ready", {"warm": warm, "pid": os.getpid()}))
-    commands: dict[str, Callable[[Any], Any]] = {"audit": audit, "pictures": pictures}
+    current = [audit]
+
+    def use(new_spec: str) -> None:
+        current[0] = load_audit(new_spec)
+
+    commands: dict[str, Callable[[Any], Any]] = {
+        "audit": lambda path: current[0](path), "pictures": pictures, "use": use}
     while True:
         try:
             command, arg = _recv(rfd)
         except EOFError:
             return 0
-        cpu = time.process_time()
+        cpu = _cpu()
         try:
             result = commands[command](arg)
             if command == "audit" and isinstance(result, dict):
-                result["cpu_seconds"] = time.process_time() - cpu
+                result["cpu_seconds"] = _cpu() - cpu
         except Exception as exc:
             _send(wfd, ("exc", f"{type(exc).__name__}: {exc}"))
         else:

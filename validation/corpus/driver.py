@@ -3,8 +3,9 @@
 The client walks the corpus lazily (:func:`~validation.corpus.discover.iter_files`),
 skips files already in the store (``resume``), and keeps a bounded window of
 files in flight on the cluster (a few per worker thread, submitted in batches
-with ``Client.map``); every finished file is written to the store and
-released, so the client's memory does not grow with the corpus.
+with ``Client.map``, largest file of a batch first); every finished file is
+written to the store and released, so the client's memory does not grow with
+the corpus.
 
 Failures, file by file:
 
@@ -103,7 +104,17 @@ def _pending_paths(files: Iterable[str], store: CorpusStore, batch: int,
                 seen.add(fid)
                 todo.append(p)
         if todo:
+            # largest first within a batch: the big files start early and the last
+            # ones to finish are small, so no worker idles long at the end of a run
+            todo.sort(key=_size, reverse=True)
             yield todo
+
+
+def _size(path: str) -> int:
+    try:
+        return os.path.getsize(path)
+    except OSError:
+        return 0
 
 
 def connect(scheduler: str | None = None, workers: int | None = None) -> tuple[Any, Any]:

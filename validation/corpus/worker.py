@@ -25,7 +25,8 @@ from .header import file_exporter
 from .rows import audit_rows, failed_rows
 
 _lock = threading.Lock()
-_idle: dict[str, list[AuditChild]] = {}
+_idle: list[AuditChild] = []
+_busy = 0  # processes taken by running tasks (a cancelled task may still be running)
 
 
 class AuditStartError(RuntimeError):
@@ -33,24 +34,37 @@ class AuditStartError(RuntimeError):
 
 
 def _acquire(audit: str) -> AuditChild:
+    # an idle process of this audit function if there is one, else any idle one
+    # (it switches function without restarting: see AuditChild.use)
+    global _busy
     with _lock:
-        idle = _idle.setdefault(audit, [])
-        if idle:
-            return idle.pop()
-    return AuditChild(audit)
+        _busy += 1
+        for i in range(len(_idle) - 1, -1, -1):
+            if _idle[i].audit == audit:
+                return _idle.pop(i)
+        if _idle:
+            return _idle.pop()
+    try:
+        return AuditChild(audit)
+    except BaseException:
+        with _lock:
+            _busy -= 1
+        raise
 
 
 def _release(child: AuditChild) -> None:
+    global _busy
     if child.alive and child.worn_out():
         child.close()  # the next file starts a fresh one
     with _lock:
-        _idle.setdefault(child.audit, []).append(child)
+        _busy -= 1
+        _idle.append(child)
 
 
 def close_children() -> None:
     """Stop every idle audit process of this worker."""
     with _lock:
-        children = [c for group in _idle.values() for c in group]
+        children = list(_idle)
         _idle.clear()
     for c in children:
         c.close()
@@ -89,6 +103,12 @@ def audit_task(path: str, time_limit: float | None, audit: str = DEFAULT_AUDIT,
                 except ChildDied as exc:
                     raise AuditStartError(f"the audit process cannot start on "
                                           f"{meta['worker']}: {exc.reason}") from None
+                if child.audit != audit:
+                    try:
+                        child.use(audit)
+                    except RuntimeError as exc:
+                        raise AuditStartError(f"the audit function {audit!r} cannot be loaded"
+                                              f" on {meta['worker']}: {exc}") from None
                 if attempts == 1:
                     t0 = time.perf_counter()  # a warm-up is the worker's cost, not the file's
                 entry = child.call("audit", path, time_limit)
@@ -116,6 +136,12 @@ def audit_task(path: str, time_limit: float | None, audit: str = DEFAULT_AUDIT,
     return audit_rows(entry, task_seconds=time.perf_counter() - t0, attempts=attempts, **meta)
 
 
+def idle_processes() -> list[tuple[int, str]]:
+    """(pid, audit function) of this worker's idle audit processes (diagnostics, tests)."""
+    with _lock:
+        return sorted((c.proc.pid, c.audit) for c in _idle if c.proc is not None)
+
+
 def worker_info() -> dict[str, Any]:
     """Memory of this worker process and its audit processes (bytes), for the cost model."""
     import psutil
@@ -133,12 +159,12 @@ except ImportError:  # pragma: no cover - distributed is part of the scale extra
 
 
 class WarmAuditPlugin(_Base):  # type: ignore[misc,valid-type]
-    """Keeps one warm audit process per worker thread, for the audit of the latest run.
+    """Keeps one warm audit process per worker thread.
 
-    Registered under one name, so a run with another audit function replaces it:
-    the idle processes of the other function are stopped, and processes of this
-    one are started (they warm up in the background).  Registering it again with
-    the same function keeps the warm processes.
+    Registered under one name: registering it again (every run does) keeps the
+    warm processes, and tops them up to one per thread (they warm up in the
+    background).  A run with another audit function reuses them too: a process
+    switches function on its next file without restarting (AuditChild.use).
     """
 
     name = "splinecad-warm-audit"
@@ -148,15 +174,12 @@ class WarmAuditPlugin(_Base):  # type: ignore[misc,valid-type]
 
     def setup(self, worker: Any) -> None:
         n = int(getattr(getattr(worker, "state", worker), "nthreads", 1) or 1)
-        with _lock:
-            others = [c for spec, group in _idle.items() if spec != self.audit for c in group]
-            for spec in [s for s in _idle if s != self.audit]:
-                del _idle[spec]
-            have = len(_idle.get(self.audit, []))
-        for c in others:
-            c.kill()
+        with _lock:  # a task of an interrupted run may still hold one
+            have = len(_idle) + _busy
         for _ in range(max(0, n - have)):
-            _release(AuditChild(self.audit))
+            child = AuditChild(self.audit)
+            with _lock:
+                _idle.append(child)
 
     def teardown(self, worker: Any) -> None:
         # the next plugin of this name decides what to keep; a closing worker's
