@@ -244,21 +244,22 @@ def main(argv: list[str] | None = None) -> None:
 def _table(res: dict[int, dict[str, Any]], n_files: int, copies: int) -> None:
     print(f"\n{n_files} files ({copies} x the shared corpus, largest first within a batch)")
     head = (f"{'workers':>7} {'wall s':>7} {'files/s':>8} {'curves/s':>9} {'CPU/file':>9} "
-            f"{'audit':>7} {'dask':>6} {'busy':>6} {'others':>7} {'load':>5}")
+            f"{'audit':>6} {'worker':>7} {'client':>7} {'busy':>5} {'others':>7} {'load':>5}")
     print(head)
-    print(f"{'':>7} {'':>7} {'':>8} {'':>9} {'audit s':>9} {'cores':>7} {'cores':>6} "
-          f"{'':>6} {'cores':>7} {'1min':>5}")
+    print(f"{'':>7} {'':>7} {'':>8} {'':>9} {'audit s':>9} {'cores':>6} {'cores':>7} "
+          f"{'cores':>7} {'':>5} {'cores':>7} {'1min':>5}")
     for n, r in sorted(res.items()):
         busy = np.mean([v / r["wall"] for v in r["per_worker"].values()] or [0.0])
         print(f"{n:>7} {r['wall']:>7.1f} {r['files'] / r['wall']:>8.3f} "
               f"{r['curves'] / r['wall']:>9.1f} {r['cpu_audit'] / r['files']:>9.2f} "
-              f"{r['cpu_audit'] / r['wall']:>7.2f} "
-              f"{(r['cpu_worker'] + r['cpu_client']) / r['wall']:>6.2f} {busy:>6.0%} "
+              f"{r['cpu_audit'] / r['wall']:>6.2f} {r['cpu_worker'] / r['wall']:>7.3f} "
+              f"{r['cpu_client'] / r['wall']:>7.3f} {busy:>5.0%} "
               f"{r['others'] / r['wall']:>7.2f} {r['load']:>5.1f}")
-    print("  CPU/file: audit CPU (audit processes + their readers) per file; audit/dask "
-          "cores: CPU s per wall s of the audit processes / of the Dask workers, client and "
-          "scheduler; busy: share of the wall time each worker spent in a file's task; "
-          "others: cores used by processes outside this run")
+    print("  CPU/file: audit CPU (audit processes + their readers) per file; cores: CPU s per"
+          " wall s of the audit processes, of the Dask worker processes around them, of this "
+          "process (client, scheduler, nannies, Parquet store); busy: share of the wall time "
+          "each worker spent in a file's task; others: cores the machine gave to processes "
+          "outside this run")
     if 1 in res and 2 in res:
         r1, r2 = res[1], res[2]
         speedup = (r2["files"] / r2["wall"]) / (r1["files"] / r1["wall"])
@@ -272,22 +273,28 @@ def _table(res: dict[int, dict[str, Any]], n_files: int, copies: int) -> None:
 
 def _cost_model(res: dict[int, dict[str, Any]], overhead: float, mem: dict[str, float],
                 store_bytes: int, n_run: int) -> None:
-    base = res[min(res)]
-    cpu_per_file = base["cpu_audit"] / base["files"]  # what a file costs on a core of its own
-    dask_per_file = (base["cpu_worker"] + base["cpu_client"]) / base["files"]
-    curves_per_file = base["curves"] / base["files"]
+    top = res[max(res)]  # the audit CPU per file with every worker busy (any contention)
+    cpu_per_file = top["cpu_audit"] / top["files"]
+    curves_per_file = top["curves"] / top["files"]
+    # a Dask worker process takes this share of its core beside its audit process
+    share = min(0.5, top["cpu_worker"] / top["wall"] / max(res))
+    client_cores = top["cpu_client"] / top["wall"]
     per_file = cpu_per_file + max(overhead, 0.0)
     n_files = 1_000_000
     per_worker = mem.get("worker", 0.0) + mem.get("child", 0.0)
     store_per_file = store_bytes / max(1, n_run)
     print(f"\ncost model, 1e6 files like this corpus ({curves_per_file:.0f} curves per file): "
-          f"{cpu_per_file:.2f} CPU s of audit per file + {max(overhead, 0.0) * 1e3:.0f} ms "
-          f"overhead, one dedicated core per worker (dask's own CPU, "
-          f"{dask_per_file * 1e3:.0f} ms per file, runs beside it):")
+          f"{cpu_per_file:.2f} CPU s of audit per file (measured on {max(res)} busy "
+          f"workers) + {max(overhead, 0.0) * 1e3:.0f} ms overhead, one core per worker of "
+          f"which its Dask worker process takes {share:.1%}:")
     print(f"  {'workers':>8}  {'time':>10}  {'worker memory':>14}")
     for n in (1, 2, 8, 32, 128, 512):
-        hours = n_files * per_file / n / 3600
+        hours = n_files * per_file / (n * (1.0 - share)) / 3600
         print(f"  {n:>8}  {hours:>8.1f} h  {n * per_worker / 2**30:>11.1f} GiB")
+    rate = top["files"] / top["wall"]
+    print(f"  client + scheduler: {client_cores:.3f} core(s) at {rate:.2f} files/s here; at 512 "
+          f"workers the cluster asks for {512 / per_file:.0f} files/s (Dask's scheduler "
+          "costs well under 1 ms of CPU per task: a fraction of one core)")
     print(f"  per worker: {mem.get('worker', 0) / 2**20:.0f} MiB Dask worker + "
           f"{mem.get('child', 0) / 2**20:.0f} MiB audit process (largest RSS after the run)")
     print(f"  client: {mem.get('client', 0) / 2**20:.0f} MiB now; 8 bytes per stored file "

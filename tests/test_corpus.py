@@ -112,7 +112,8 @@ def cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     sched_file = home / "scheduler.json"
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), str(home)]),
                DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES="1",
-               DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION="1.0")
+               DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION="1.0",
+               DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED="False")
     procs: list[subprocess.Popen[bytes]] = []
     log = open(home / "cluster.log", "wb")
     try:

@@ -20,6 +20,13 @@ Failures, file by file:
   worker takes no bystander with it); for your own scheduler set them with
   ``DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES=1`` and
   ``DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION=1.0``.
+
+Cost on the workers' cores: a task only waits on its audit process's pipe, but
+a Dask worker's statistical profiler samples its threads every 10 ms; measured
+on an idle embedded cluster of two workers it takes a third of Dask's own CPU.
+The embedded cluster turns it off and polls memory and system use less often
+(:data:`LOCAL_CONFIG`); for your own workers set
+``DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False``.
 """
 
 from __future__ import annotations
@@ -50,7 +57,10 @@ WORKER_WAIT = 300.0
 
 #: Scheduler settings of the embedded cluster (see the module's description).
 LOCAL_CONFIG = {"distributed.scheduler.allowed-failures": 1,
-                "distributed.scheduler.worker-saturation": 1.0}
+                "distributed.scheduler.worker-saturation": 1.0,
+                "distributed.worker.profile.enabled": False,
+                "distributed.worker.memory.monitor-interval": "1s",
+                "distributed.admin.system-monitor.interval": "2s"}
 
 
 @dataclass
