@@ -15,7 +15,7 @@ Examples
 ...          "#2=VERTEX_POINT('',#1);#3=LINE('',#1,#1);#4=EDGE_CURVE('',#2,#2,#3,.T.);"
 ...          "ENDSEC;END-ISO-10303-21;")
 >>> edge_curves(m)
-{4: EdgeRef(edge=4, curve=3, same_sense=True)}
+{4: EdgeRef(edge=4, curve=3, same_sense=True, via=())}
 """
 
 from __future__ import annotations
@@ -45,11 +45,14 @@ _STOP = frozenset({"EDGE_CURVE", "CARTESIAN_POINT", "DIRECTION", "VERTEX_POINT",
 
 @dataclass(frozen=True)
 class EdgeRef:
-    """An ``EDGE_CURVE``: its id, the id of its (3-D) curve entity, its ``same_sense``."""
+    """An ``EDGE_CURVE``: its id, the id of its curve entity, its ``same_sense``, and the
+    entities between them (``"#566 SURFACE_CURVE"``; a ``PCURVE`` when the edge has only a
+    pcurve: then ``curve`` is its 2-D curve)."""
 
     edge: int
     curve: int | None
     same_sense: bool | None
+    via: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -61,17 +64,34 @@ class Owner:
     product: str | None
 
 
-def _resolve_curve(model: StepModel, ref: Any, depth: int = 0) -> int | None:
+def _resolve_curve(model: StepModel, ref: Any, depth: int = 0,
+                   via: list[str] | None = None) -> int | None:
     if not isinstance(ref, Ref) or depth > 8:
         return None
     e = model.entities.get(int(ref))
     if e is None:
         return int(ref)
     for name, idx in _CURVE_WRAPPERS.items():
-        if name in e.parts and not e.complex:
+        if name in e.parts:
             vals = e.parts[name]
-            if len(vals) > idx:
-                return _resolve_curve(model, vals[idx], depth + 1)
+            at = idx - 1 if e.complex else idx  # (a complex part has no name of its own)
+            if len(vals) > at:
+                if via is not None:
+                    via.append(f"#{e.id} {name}")
+                return _resolve_curve(model, vals[at], depth + 1, via)
+    if "PCURVE" in e.parts:  # the curve is the one item of its definitional representation
+        vals = e.parts["PCURVE"]
+        at = 1 if e.complex else 2
+        rep = model.entities.get(int(vals[at])) if len(vals) > at and isinstance(
+            vals[at], Ref) else None
+        rvals = None if rep is None else next(
+            (rep.parts[t] for t in ("REPRESENTATION", "DEFINITIONAL_REPRESENTATION")
+             if t in rep.parts and len(rep.parts[t]) == 3), None)
+        items = rvals[1] if rvals is not None else None
+        if isinstance(items, list) and len(items) == 1:
+            if via is not None:
+                via.append(f"#{e.id} PCURVE")
+            return _resolve_curve(model, items[0], depth + 1, via)
     return e.id
 
 
@@ -84,7 +104,8 @@ def edge_curves(model: StepModel) -> dict[int, EdgeRef]:
             continue
         sense = vals[4]
         same = None if not isinstance(sense, str) else {"T": True, "F": False}.get(str(sense))
-        out[e.id] = EdgeRef(e.id, _resolve_curve(model, vals[3]), same)
+        via: list[str] = []
+        out[e.id] = EdgeRef(e.id, _resolve_curve(model, vals[3], 0, via), same, tuple(via))
     return out
 
 

@@ -103,6 +103,11 @@ class StepCurve(EdgeCurve):
         ``"#id TYPE 'name'"`` of the solid (or shell, curve set) holding the edge and
         of its product, where the file says.
     file : str
+    via : str or None
+        The entities between the curve entity and the shape when they are not just an
+        ``EDGE_CURVE``: ``"#136 SURFACE_CURVE < #137 COMPOSITE_CURVE_SEGMENT < ..."`` for a
+        face boundary, ``"#12 PCURVE"`` when OCCT built the 3-D curve from a pcurve (then
+        ``entity`` is the pcurve's 2-D curve).
     """
 
     entity: int | None = None
@@ -111,6 +116,7 @@ class StepCurve(EdgeCurve):
     solid: str | None = None
     product: str | None = None
     file: str = ""
+    via: str | None = None
 
 
 @dataclass(frozen=True)
@@ -440,6 +446,8 @@ def _named(name: str, reader: Any, omodel: Any, ids: list[int], model: StepModel
     edges = edge_curves(model)
     own = owners(model)
     keys = _entity_curves(omodel, ids, model) if ids else {}
+    loose = _scan_curves(model, bad)
+    refs = model.referrers()
     tr = reader.WS().TransferReader()
     # OCP's handles compare and hash by the object they hold (Model.Number answers 0)
     edge_index = {omodel.Value(i): eid for i, eid in enumerate(ids, start=1)
@@ -462,7 +470,7 @@ def _named(name: str, reader: Any, omodel: Any, ids: list[int], model: StepModel
                 and model.entities[ref.curve].is_bspline_curve():
             eid = ref.curve  # the EDGE_CURVE says which entity its curve is
         else:
-            same = _match(rec.curve, keys)
+            same = _match(rec.curve, keys) or _match_loose(rec.curve, loose)
             seen.update(same)
             eid = same[0] if same else None
         if eid in bad or (ref is not None and ref.curve in bad):
@@ -470,13 +478,20 @@ def _named(name: str, reader: Any, omodel: Any, ids: list[int], model: StepModel
         if eid is not None:
             seen.add(eid)
         owner = own.get(edge_id) if edge_id is not None else None
+        via = None
+        if ref is not None and ref.via:
+            via = " > ".join(ref.via)
+        elif eid is not None and edge_id is None:
+            via = _via(model, eid, refs)
         out.append(StepCurve(rec.curve, rec.edge, rec.first, rec.last, rec.reversed,
                              rec.converted, eid, edge_id,
                              None if ref is None else ref.same_sense,
                              None if owner is None else owner.solid,
-                             None if owner is None else owner.product, name))
+                             None if owner is None else owner.product, name, via))
     expected: dict[int, str] = {}
     for ref in edges.values():
+        if any(v.endswith(" PCURVE") for v in ref.via):
+            continue  # OCCT computes the 3-D curve of a pcurve-only edge: not the 2-D entity
         expected.setdefault(ref.curve or 0, f"EDGE_CURVE #{ref.edge}")
     for c, holder in set_curves(model).items():
         e = model.entities.get(c)
@@ -536,6 +551,92 @@ def _entity_curves(omodel: Any, ids: list[int], model: StepModel
     return out
 
 
+_LooseKey = tuple[int, int, bool]
+
+
+def _scan_curves(model: StepModel, bad: dict[int, str]
+                 ) -> dict[_LooseKey, list[tuple[int, np.ndarray, np.ndarray | None]]]:
+    """Every good 3-D B-spline curve entity of the scan, whatever its subtype (uniform,
+    quasi-uniform and Bezier curves have implied knots, which OCCT fills in its own way):
+    (degree, poles, rational) -> [(id, poles, weights)]."""
+    out: dict[_LooseKey, list[tuple[int, np.ndarray, np.ndarray | None]]] = {}
+    for e in model.entities.values():
+        if e.id in bad or not e.is_bspline_curve():
+            continue
+        try:
+            d = bspline_data(model, e)
+        except ValueError:
+            continue
+        if d.dim != 3:
+            continue
+        w = None if d.weights is None else np.asarray(d.weights, dtype=float)
+        out.setdefault((d.degree, len(d.poles), w is not None), []).append(
+            (e.id, np.asarray(d.poles, dtype=float), w))
+    return out
+
+
+def _match_loose(c: BSplineCurve, loose: dict[_LooseKey, list[tuple[int, np.ndarray,
+                                                                     np.ndarray | None]]]
+                 ) -> list[int]:
+    """The entities whose poles (and weights) are those of ``c``, exactly or up to one scale
+    factor (the file's length unit): for the subtypes :func:`_entity_curves` leaves out."""
+    cands = loose.get((c.degree, c.n_control, c.weights is not None))
+    if not cands:
+        return []
+    pts = np.asarray(c.control_points)
+    w = None if c.weights is None else np.asarray(c.weights)
+    ok = [eid for eid, q, qw in cands
+          if (w is None or (qw is not None and np.allclose(qw / qw[0], w / w[0], rtol=1e-14,
+                                                          atol=0)))
+          and np.array_equal(q, pts)]
+    if ok:
+        return ok
+    found = []
+    for eid, q, qw in cands:
+        if w is not None and (qw is None or not np.allclose(qw / qw[0], w / w[0], rtol=1e-14,
+                                                            atol=0)):
+            continue
+        if _same_up_to_scale(q, pts):
+            found.append(eid)
+    return found
+
+
+def _same_up_to_scale(q: np.ndarray, pts: np.ndarray) -> bool:
+    """``pts`` is ``q`` times one factor (the file's length unit), to rounding."""
+    top, qt = float(np.abs(pts).max()), float(np.abs(q).max())
+    if qt == 0.0 or top == 0.0:
+        return bool(qt == top)
+    return bool(np.allclose(q * (top / qt), pts, rtol=0, atol=1e-12 * top))
+
+
+#: Entities that carry a curve into a face boundary or a set, walked up from the curve.
+_CARRIERS = frozenset({"SURFACE_CURVE", "SEAM_CURVE", "INTERSECTION_CURVE",
+                       "BOUNDED_SURFACE_CURVE", "TRIMMED_CURVE", "PCURVE",
+                       "DEFINITIONAL_REPRESENTATION", "COMPOSITE_CURVE_SEGMENT",
+                       "COMPOSITE_CURVE", "BOUNDARY_CURVE", "OUTER_BOUNDARY_CURVE",
+                       "COMPOSITE_CURVE_ON_SURFACE", "CURVE_BOUNDED_SURFACE",
+                       "GEOMETRIC_CURVE_SET", "GEOMETRIC_SET", "OFFSET_CURVE_3D"})
+
+
+def _via(model: StepModel, eid: int, refs: dict[int, list[int]], depth: int = 5) -> str | None:
+    """``"#136 SURFACE_CURVE < #137 COMPOSITE_CURVE_SEGMENT < ..."``: the chain of
+    entities that uses curve ``eid`` (first user at each step), up to a face or a set."""
+    chain = []
+    cur = eid
+    for _ in range(depth):
+        users = [u for u in refs.get(cur, ()) if u in model.entities
+                 and _CARRIERS.intersection(model.entities[u].parts)]
+        if not users:
+            break
+        cur = users[0]
+        u = model.entities[cur]
+        kind = next((t for t in u.types if t in _CARRIERS), u.types[0])
+        chain.append(f"#{cur} {kind}")
+        if kind in ("CURVE_BOUNDED_SURFACE", "GEOMETRIC_CURVE_SET", "GEOMETRIC_SET"):
+            break
+    return " < ".join(chain) if chain else None
+
+
 def _shape_of(pts: np.ndarray) -> np.ndarray:
     d = np.linalg.norm(pts - pts[0], axis=-1)
     top = float(d.max())
@@ -553,8 +654,9 @@ def _match(c: BSplineCurve, keys: dict[_CurveKey, list[tuple[int, np.ndarray]]]
     exact = [eid for eid, q in cands if q.shape == pts.shape and np.array_equal(q, pts)]
     if exact:
         return exact
-    if len(cands) == 1:
-        return [cands[0][0]]
+    scaled = [eid for eid, q in cands if q.shape == pts.shape and _same_up_to_scale(q, pts)]
+    if scaled:
+        return scaled
     sig = _shape_of(pts)
     errs = [float(np.abs(_shape_of(q) - sig).max()) if q.shape == pts.shape else math.inf
             for _, q in cands]

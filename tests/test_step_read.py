@@ -300,3 +300,32 @@ def test_corpus_reads_clean_with_entities(step_corpus: list[Path]) -> None:
                 assert re.search(rf"(?m)^#{r.entity}\s*=", text), (path.name, r.entity)
             assert any(r.edge_entity is not None and r.same_sense is not None
                        and r.solid is not None for r in res.curves), path.name
+
+
+def test_face_boundary_curves_are_named(step_corpus: list[Path]) -> None:
+    """occt__trj4 has no EDGE_CURVE: its faces are CURVE_BOUNDED_SURFACEs bounded by
+    SURFACE_CURVEs on (quasi-uniform and rational) B-spline curves.  Every curve is named by
+    its entity, whose control points (read here from the file by the scan) are the curve's,
+    and by the chain of entities that puts it in a face."""
+    from splinecad.step_syntax import bspline_data
+
+    src = next((p for p in step_corpus if p.name.startswith("occt__trj4")), None)
+    if src is None:
+        pytest.skip("occt__trj4 not in the corpus")
+    model = scan(src.read_bytes())
+    res = step.read_step(src, errors="collect", periodic=False)  # (as the file has them)
+    assert res.problems == [] and len(res.curves) > 200
+    for r in res.curves:
+        assert r.entity is not None and r.via, r
+        data = bspline_data(model, model.entities[r.entity])
+        poles = np.asarray(data.poles)
+        if r.curve.is_periodic:  # OCCT's SetPeriodic on a closed curve keeps a subset
+            rows = {tuple(p) for p in poles}
+            assert all(tuple(p) in rows for p in r.curve.control_points), r.entity
+        else:
+            assert np.array_equal(poles, r.curve.control_points), r.entity
+        assert data.degree == r.curve.degree
+        first = r.via.split(" < ")[0]
+        assert re.fullmatch(r"#\d+ (SURFACE_CURVE|TRIMMED_CURVE|GEOMETRIC_CURVE_SET)", first), r.via
+        user = model.entities[int(first.split()[0][1:])]
+        assert r.entity in user.refs

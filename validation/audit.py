@@ -69,7 +69,8 @@ def _curve_entry(i: int, recs: list[Any]) -> dict[str, Any]:
     flat = c.periodic_knots if c.is_periodic else c.knots
     distinct, mults = _knots.multiplicities(flat)
     edges = [{"edge": r.edge_entity, "first": r.first, "last": r.last,
-              "same_sense": r.same_sense, "reversed": r.reversed} for r in recs]
+              "same_sense": r.same_sense, "reversed": r.reversed,
+              "via": getattr(r, "via", None)} for r in recs]
     label = (f"#{rec.entity}" if rec.entity is not None else
              f"edge #{rec.edge_entity}" if rec.edge_entity is not None else
              f"curve {i} (made by OCCT's reader)")

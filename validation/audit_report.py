@@ -71,6 +71,8 @@ def _where(c: dict[str, Any]) -> str:
     for ed in c.get("edges", [])[:3]:
         sense = {True: ", same sense", False: ", reversed sense"}.get(ed.get("same_sense"), "")
         edge = f"edge #{ed['edge']}" if ed.get("edge") is not None else "edge"
+        if ed.get("via"):
+            edge += f" via {ed['via']}"
         parts.append(f"{edge} [{ed['first']!r}, {ed['last']!r}]{sense}")
     more = len(c.get("edges", [])) - 3
     if more > 0:

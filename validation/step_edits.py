@@ -3,7 +3,8 @@
 Edits (:func:`generate`): truncations, deleted and duplicated lines, changed delimiters,
 and reference retyping (one reference of an entity pointed at an entity of another type:
 an ``EDGE_CURVE`` on a ``CARTESIAN_POINT``, a ``LINE`` on a point for its vector).  Each
-edited file goes through ``read_step`` (``errors="raise"`` and ``"collect"``) in a child
+edited file goes through ``read_step(errors="collect")`` (which raises with
+``errors="raise"`` exactly when it lists problems) in a child
 forked from a warm parent (OCCT and splinecad already imported), killed after ``timeout``
 seconds.  Outcomes (:func:`run_edits`):
 
@@ -111,19 +112,17 @@ def fingerprints(recs: list[Any]) -> dict[str, str]:
 
 
 def _judge(path: Path, clean: dict[str, str], entity: int | None) -> dict[str, Any]:
+    """One ``errors="collect"`` read: ``read_step(path)`` raises exactly when it lists
+    problems, with the message :func:`splinecad.step_read._fail` makes of them."""
     from splinecad import step
-    from splinecad.errors import StepFileError
+    from splinecad.step_read import _fail
 
     out: dict[str, Any] = {}
-    try:
-        recs = step.read_step(path)
-        out["raised"] = ""
-        out["read"] = fingerprints(recs) == clean
-    except StepFileError as exc:
-        out["raised"] = str(exc)
     col = step.read_step(path, errors="collect")
-    named = {p.entity for p in col.problems if p.entity is not None}
     got = fingerprints(col.curves)
+    out["raised"] = str(_fail(path, col.problems)) if col.problems else ""
+    out["read"] = got == clean
+    named = {p.entity for p in col.problems if p.entity is not None}
     lost = []
     for key, digest in clean.items():
         if got.get(key) == digest:
