@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import knots as _knots
+from ._curve_edit import CurveEditing
 from ._curve_geometry import CurveGeometry
 from ._curve_ops import CurveOperations
 from ._inputs import as_count, as_degree, as_float_array, check_finite, fmt, readonly
@@ -72,7 +73,7 @@ def _as_weights(weights: ArrayLike, n: int) -> FloatArray:
     return w
 
 
-class BSplineCurve(CurveOperations, CurveGeometry):
+class BSplineCurve(CurveOperations, CurveEditing, CurveGeometry):
     """An immutable B-spline (or NURBS) curve.
 
     Parameters

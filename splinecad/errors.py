@@ -24,6 +24,8 @@ __all__ = [
     "NonFiniteError",
     "KnotVectorError",
     "KnotRemovalError",
+    "DegreeReductionError",
+    "JoinError",
     "DegreeError",
     "DimensionError",
     "ControlPointsError",
@@ -77,6 +79,48 @@ class KnotRemovalError(SplineError):
 
 def _knot_removal_error(message: str, deviation: float, removed: int) -> KnotRemovalError:
     return KnotRemovalError(message, deviation=deviation, removed=removed)
+
+
+class DegreeReductionError(SplineError):
+    """A curve cannot be reduced to one degree less within the tolerance.
+
+    ``deviation`` is the error bound (relative to the curve's size) that the
+    reduction would reach (``inf`` when it cannot be computed) and ``tol`` the
+    tolerance it was held to.
+    """
+
+    def __init__(self, message: str, *, deviation: float, tol: float) -> None:
+        super().__init__(message)
+        self.deviation = float(deviation)
+        self.tol = float(tol)
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (_degree_reduction_error, (str(self), self.deviation, self.tol))
+
+
+def _degree_reduction_error(message: str, deviation: float, tol: float
+                            ) -> DegreeReductionError:
+    return DegreeReductionError(message, deviation=deviation, tol=tol)
+
+
+class JoinError(SplineError):
+    """Curves cannot be joined: an end does not meet the next start within the tolerance.
+
+    ``index`` is the curve whose start misses the end of ``curves[index - 1]``
+    and ``gap`` the distance between them.
+    """
+
+    def __init__(self, message: str, *, index: int, gap: float) -> None:
+        super().__init__(message)
+        self.index = int(index)
+        self.gap = float(gap)
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (_join_error, (str(self), self.index, self.gap))
+
+
+def _join_error(message: str, index: int, gap: float) -> JoinError:
+    return JoinError(message, index=index, gap=gap)
 
 
 class DegreeError(SplineError):

@@ -78,6 +78,13 @@ __all__ = [
     "occ_increase_degree",  # noqa: F822 (lazy, see __getattr__)
     "occ_interpolate",  # noqa: F822 (lazy, see __getattr__)
     "occ_remove_knot",  # noqa: F822 (lazy, see __getattr__)
+    "occ_segment",  # noqa: F822 (lazy, see __getattr__)
+    "occ_reversed",  # noqa: F822 (lazy, see __getattr__)
+    "occ_reversed_parameter",  # noqa: F822 (lazy, see __getattr__)
+    "occ_set_origin",  # noqa: F822 (lazy, see __getattr__)
+    "occ_join",  # noqa: F822 (lazy, see __getattr__)
+    "occ_bezier_pieces",  # noqa: F822 (lazy, see __getattr__)
+    "occ_approximate",  # noqa: F822 (lazy, see __getattr__)
 ]
 
 FloatArray = NDArray[np.float64]
@@ -579,9 +586,18 @@ _OPS = frozenset({"occ_continuity", "occ_derivatives", "occ_increase_degree", "o
                   "occ_interpolate", "occ_is_cn", "occ_remove_knot"})
 
 
+#: The editing references (segment, reversal, seam, join, degree reduction) in occ_ops_edit.
+_EDIT_OPS = frozenset({"occ_segment", "occ_reversed", "occ_reversed_parameter",
+                       "occ_set_origin", "occ_join", "occ_bezier_pieces", "occ_approximate"})
+
+
 def __getattr__(name: str) -> Any:
     if name in _OPS:
         from . import occ_ops
 
         return getattr(occ_ops, name)
+    if name in _EDIT_OPS:
+        from . import occ_ops_edit
+
+        return getattr(occ_ops_edit, name)
     raise AttributeError(f"module 'splinecad.occ' has no attribute {name!r}")

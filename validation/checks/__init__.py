@@ -11,7 +11,16 @@ import traceback
 from collections.abc import Callable
 
 from ..cases import Case
-from . import continuity, evaluation, families, operations, properties, removal, toolkit
+from . import (
+    continuity,
+    editing,
+    evaluation,
+    families,
+    operations,
+    properties,
+    removal,
+    toolkit,
+)
 from .base import ERROR, TOL, CheckResult, Context
 
 Check = Callable[[Context], CheckResult]
@@ -38,6 +47,9 @@ CHECKS: dict[str, Check] = {
     "geometry": toolkit.geometry,
     "closest-point": toolkit.closest_point,
     "conics": toolkit.conics,
+    "segment": editing.segment,
+    "reversed": editing.reversed_check,
+    "seam": editing.seam,
 }
 
 __all__ = ["CHECKS", "TOL", "CheckResult", "Context", "run_checks"]

@@ -1,0 +1,236 @@
+"""Degree reduction of B-spline curves through Bezier pieces (The NURBS Book A5.11).
+
+The curve (clamped, degree p) is cut into its Bezier pieces (every interior
+knot inserted up to multiplicity p).  Each piece is reduced to degree
+``p - 1`` by the book's eqs. 5.41-5.46: with ``alpha_i = i / p``, the new
+points ``Q_i`` solve the degree-elevation relations
+``P_i = alpha_i Q_(i-1) + (1 - alpha_i) Q_i`` from both ends,
+
+* p even, ``r = (p - 2) / 2``: forward for ``i <= r``, backward above; the
+  relation left out gives the bound ``|P_(r+1) - (Q_r + Q_(r+1)) / 2|``;
+* p odd, ``r = (p - 1) / 2``: ``Q_r`` from both sides (``Q_r^L``,
+  ``Q_r^R``) averaged; bound ``(1 - alpha_r) |Q_r^L - Q_r^R| / 2``
+
+(the difference of the two curves is that mismatch times a Bernstein
+polynomial, or a difference of two, which are at most 1).  The reduced
+pieces share their end points, so they form a degree ``p - 1`` curve with
+every interior knot at multiplicity ``p - 1`` (``p`` where the curve jumps).
+Then each interior knot of multiplicity s is removed down to ``s - 1``
+(Tiller's A5.8, :func:`splinecad._removal.tiller`), and each removal step's
+deviation is added to the error of every knot span the modified control
+points reach, as A5.11 accumulates its error vector per knot.  The result's
+error bound is the largest span error: the curve is within it of the input.
+
+Everything is computed in extended precision (``numpy.longdouble``) on the
+homogeneous control points ``(w (P - c), w)`` about the control polygon's
+centre c, in units of the curve's size, with The NURBS Book's weighted
+tolerance for rational curves -- the conventions of
+:mod:`splinecad._removal`, so ``tol`` means the same in
+:meth:`~splinecad.BSplineCurve.remove_knot` and
+:meth:`~splinecad.BSplineCurve.reduce_degree`.
+
+Examples
+--------
+>>> import numpy as np
+>>> from splinecad import BSplineCurve, knots
+>>> c = BSplineCurve([[0, 0], [1, 2], [3, 2], [4, 0]], knots.clamped_uniform(4, 3), 3)
+>>> res = reduction(c.elevate_degree())
+>>> bool(res.bound < 1e-14), res.knots.tolist()
+(True, [0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0])
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, cast
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import knots as _knots
+from ._inputs import fmt
+from ._removal import _centred, _measure, _uncentred, check_tol, tiller
+from .errors import DegreeError, DegreeReductionError, DomainError, WeightsError
+
+if TYPE_CHECKING:
+    from .bspline import BSplineCurve
+
+FloatArray = NDArray[np.float64]
+Wide = NDArray[np.longdouble]
+
+
+@dataclass(frozen=True)
+class Reduction:
+    """A degree reduction: the new curve's arrays and the error bound of every span.
+
+    ``hom`` are the reduced curve's homogeneous control points in the input
+    curve's own form (``(w P, w)``, float64), ``knots`` its flat knots,
+    ``breaks`` the input's distinct knots and ``span_bounds[j]`` the error
+    bound (relative to the size) on ``[breaks[j], breaks[j + 1]]``.
+    """
+
+    hom: FloatArray
+    knots: FloatArray
+    breaks: FloatArray
+    span_bounds: FloatArray
+
+    @property
+    def bound(self) -> float:
+        """The largest span bound: the reduced curve is within it of the input."""
+        return float(self.span_bounds.max(initial=0.0))
+
+
+def _insert_wide(hom: Wide, kn: Wide, p: int, x: np.longdouble, times: int) -> tuple[Wide, Wide]:
+    """Boehm's insertion (A5.1) in the arrays' own precision."""
+    for _ in range(times):
+        n = hom.shape[0]
+        k = int(np.searchsorted(kn, x, side="right")) - 1
+        s = int(np.count_nonzero(kn == x))
+        new = np.empty((n + 1, hom.shape[1]), dtype=hom.dtype)
+        new[: k - p + 1] = hom[: k - p + 1]
+        new[k - s + 1:] = hom[k - s:]
+        i = np.arange(k - p + 1, k - s + 1)
+        alpha = (x - kn[i]) / (kn[i + p] - kn[i])
+        new[i] = alpha[:, None] * hom[i] + (1 - alpha)[:, None] * hom[i - 1]
+        hom, kn = new, np.insert(kn, k + 1, x)
+    return hom, kn
+
+
+def _pieces(hom: Wide, kn: Wide, p: int) -> tuple[list[Wide], FloatArray, NDArray[np.intp]]:
+    """The Bezier pieces of a clamped curve, its distinct knots and their multiplicities."""
+    breaks, mults = _knots.multiplicities(np.asarray(kn, dtype=np.float64))
+    for x, m in zip(breaks[1:-1], mults[1:-1]):
+        if m < p:
+            hom, kn = _insert_wide(hom, kn, p, np.longdouble(x), p - int(m))
+    pieces = []
+    for x in breaks[:-1]:
+        last = int(np.searchsorted(kn, np.longdouble(x), side="right")) - 1
+        pieces.append(hom[last - p: last + 1])
+    return pieces, breaks, mults
+
+
+def reduce_bezier(points: Wide, measure: Callable[[FloatArray], float]) -> tuple[Wide, float]:
+    """A Bezier piece of degree p as one of degree p - 1, and the error bound (eqs. 5.41-5.46).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> line = np.array([[0.0], [1.0], [2.0], [3.0]])          # a line as a cubic
+    >>> q, err = reduce_bezier(line, lambda v: float(abs(v[0])))
+    >>> q[:, 0].tolist(), err < 1e-15
+    ([0.0, 1.5, 3.0], True)
+    """
+    P = points
+    p = P.shape[0] - 1
+    ph = p - 1
+    Q = np.empty((p, P.shape[1]), dtype=P.dtype)
+    Q[0] = P[0]
+    Q[ph] = P[p]
+
+    def alpha(i: int) -> float:
+        return i / p
+
+    if p % 2 == 0:
+        r = (p - 2) // 2
+        for i in range(1, r + 1):
+            Q[i] = (P[i] - alpha(i) * Q[i - 1]) / (1 - alpha(i))
+        for i in range(p - 2, r, -1):
+            Q[i] = (P[i + 1] - (1 - alpha(i + 1)) * Q[i + 1]) / alpha(i + 1)
+        err = measure(P[r + 1] - 0.5 * (Q[r] + Q[r + 1]))
+        return Q, err
+    r = (p - 1) // 2
+    for i in range(1, r):
+        Q[i] = (P[i] - alpha(i) * Q[i - 1]) / (1 - alpha(i))
+    for i in range(p - 2, r, -1):
+        Q[i] = (P[i + 1] - (1 - alpha(i + 1)) * Q[i + 1]) / alpha(i + 1)
+    left = (P[r] - alpha(r) * Q[r - 1]) / (1 - alpha(r))
+    right = (P[r + 1] - (1 - alpha(r + 1)) * Q[r + 1]) / alpha(r + 1)
+    Q[r] = 0.5 * (left + right)
+    err = measure(0.5 * (1 - alpha(r)) * (left - right))
+    return Q, err
+
+
+def reduction(curve: BSplineCurve) -> Reduction:
+    """Reduce a clamped open curve of degree >= 2 by one degree (no tolerance test)."""
+    p = curve.degree
+    ph = p - 1
+    wide = np.longdouble
+    hom = _centred(curve, None).astype(wide)
+    kn = np.asarray(curve.knots).astype(wide)
+    measure = _measure(curve)
+    pieces, breaks, mults = _pieces(hom, kn, p)
+    span = np.zeros(breaks.size - 1)
+    reduced = []
+    for j, piece in enumerate(pieces):
+        q, err = reduce_bezier(piece, measure)
+        span[j] = err
+        reduced.append(q)
+    # the reduced pieces joined: multiplicity ph at a shared end, ph + 1 where the curve jumps
+    rows = [reduced[0]]
+    flat = [np.full(ph + 1, breaks[0])]
+    for j in range(1, len(reduced)):
+        jump = int(mults[j]) == p + 1
+        rows.append(reduced[j] if jump else reduced[j][1:])
+        flat.append(np.full(ph + 1 if jump else ph, breaks[j]))
+    flat.append(np.full(ph + 1, breaks[-1]))
+    pts = np.concatenate(rows).astype(wide)
+    knots_w = np.concatenate(flat).astype(wide)
+    # each interior knot of multiplicity s goes down to s - 1
+    for j in range(1, breaks.size - 1):
+        m = int(mults[j])
+        times = p - m if m <= p else 0
+        if times <= 0:
+            continue
+        x = wide(breaks[j])
+        s = int(np.count_nonzero(knots_w == x))
+        r = int(np.flatnonzero(knots_w == x)[-1])
+        t, devs, new_k, new_p, _ = tiller(cast(FloatArray, knots_w), cast(FloatArray, pts), ph, r,
+                                          s, times, math.inf, measure)
+        last = knots_w.size - 1
+        for step, dev in enumerate(devs):
+            lo = float(knots_w[max(r - ph - step, 0)])
+            hi = float(knots_w[min(r - s + step + ph + 1, last)])
+            span[(breaks[:-1] < hi) & (breaks[1:] > lo)] += dev
+        knots_w, pts = np.asarray(new_k), np.asarray(new_p)
+    out = np.asarray(_uncentred(curve, np.asarray(pts, dtype=np.float64)), dtype=np.float64)
+    return Reduction(out, np.asarray(knots_w, dtype=np.float64), breaks, span)
+
+
+def reduce_degree(curve: BSplineCurve, tol: float | None) -> BSplineCurve:
+    """See :meth:`splinecad.BSplineCurve.reduce_degree`."""
+    from ._curve_ops import _checked
+
+    t = check_tol(tol)
+    p = curve.degree
+    if p < 2:
+        raise DegreeError(
+            "reduce_degree of a degree-1 curve would give degree 0, which BSplineCurve does"
+            " not represent"
+        )
+    if curve.is_periodic:
+        raise DomainError(
+            "reduce_degree works on open curves: a closed curve's seam would lose one order"
+            " of continuity; reduce curve.clamped() (opened at the seam) instead"
+        )
+    base = curve if curve.is_clamped else curve.clamped()
+    res = reduction(base)
+    if not res.bound <= t:
+        j = int(np.argmax(res.span_bounds))
+        raise DegreeReductionError(
+            f"reduce_degree(tol={fmt(t)}): the degree-{p} curve is not within tol of a"
+            f" degree-{p - 1} curve on its knots (each interior multiplicity one less): the"
+            f" error bound reaches {res.bound:.3e} of its size on the span"
+            f" [{fmt(res.breaks[j])}, {fmt(res.breaks[j + 1])}]; pass a larger tol, or"
+            " refine() the curve at its interior knots first to reduce it piece by piece",
+            deviation=res.bound, tol=t)
+    if base.weights is not None:
+        w = res.hom[:, -1]
+        if not (w > 0).all():
+            i = int(np.argmax(~(w > 0)))
+            raise WeightsError(
+                f"reduce_degree would give weights[{i}] = {fmt(w[i])} <= 0 (the homogeneous"
+                " reduction of this rational curve leaves the positive weights)"
+            )
+    return _checked(base._from_hom(res.hom, res.knots, p - 1), "reduce_degree")

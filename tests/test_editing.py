@@ -1,0 +1,200 @@
+"""Curve editing: segment, reversed, with_seam_at (properties, errors, OCCT references)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import assume, given
+from hypothesis import strategies as st
+
+from splinecad import BSplineCurve, knots
+from splinecad import strategies as sst
+from splinecad.errors import DomainError, InputTypeError, NonFiniteError
+
+
+def _scale(c: BSplineCurve) -> float:
+    return max(c.size, float(np.abs(c.control_points).max()))
+
+
+def _close(a: BSplineCurve, b: BSplineCurve, ua: np.ndarray, ub: np.ndarray,
+           atol: float) -> None:
+    np.testing.assert_allclose(a(ua), b(ub), rtol=0, atol=atol)
+
+
+# -- segment ---------------------------------------------------------------------------
+@given(sst.curves(degree=st.integers(1, 6), rational=st.booleans(), periodic=st.booleans()),
+       st.floats(0.0, 0.9), st.floats(0.05, 1.0))
+def test_segment_is_the_curve_on_its_interval(c: BSplineCurve, f0: float, f1: float) -> None:
+    a, b = c.domain
+    t0 = a + f0 * (b - a)
+    if c.is_periodic:
+        t1 = t0 + f1 * (b - a)           # may run across the seam
+    else:
+        t1 = t0 + f1 * (b - t0)
+    assume(t1 - t0 > 1e-6 * (b - a))
+    piece = c.segment(t0, t1)
+    assert piece.domain == (t0, t1)
+    assert piece.is_clamped and not piece.is_periodic
+    u = np.linspace(t0, t1, 33)[:-1]     # the end is a left limit
+    _close(piece, c, u, u, 1e-10 * _scale(c))
+    inside = np.unique(piece.knots[(piece.knots > t0) & (piece.knots < t1)])
+    if not c.is_periodic:
+        expected = np.unique(c.knots[(c.knots > t0) & (c.knots < t1)])
+        np.testing.assert_array_equal(inside, expected)
+
+
+@given(sst.curves(degree=st.integers(1, 5), rational=st.booleans()))
+def test_segment_of_the_whole_domain_is_clamped_and_the_same(c: BSplineCurve) -> None:
+    a, b = c.domain
+    piece = c.segment(a, b)
+    u = np.linspace(a, b, 41)
+    _close(piece, c, u, u, 1e-10 * _scale(c))
+    if c.is_clamped:
+        np.testing.assert_array_equal(piece.knots, c.knots)
+
+
+def test_segment_across_the_seam_and_bad_input() -> None:
+    loop = BSplineCurve.closed([[1, 0], [0, 1], [-1, 0], [0, -1]], 3)
+    arc = loop.segment(3.0, 5.5)
+    u = np.linspace(3.0, 5.5, 11)
+    np.testing.assert_allclose(arc(u), loop(u), atol=1e-15)
+    np.testing.assert_array_equal(np.unique(arc.knots), [3.0, 4.0, 5.0, 5.5])
+    with pytest.raises(DomainError, match="at most one period"):
+        loop.segment(0.0, 4.5)
+    c = BSplineCurve([[0, 0], [1, 1], [2, 0]], [0, 0, 0, 1, 1, 1], 2)
+    with pytest.raises(DomainError, match="t0 < t1"):
+        c.segment(0.5, 0.5)
+    with pytest.raises(DomainError, match="t1 = 1.5 lies outside"):
+        c.segment(0.5, 1.5)
+    with pytest.raises(NonFiniteError):
+        c.segment(float("nan"), 0.5)
+    with pytest.raises(InputTypeError):
+        c.segment("0", 0.5)  # type: ignore[arg-type]
+    with pytest.raises(DomainError, match="narrower"):
+        c.segment(0.0, 1e-310)
+
+
+def test_segment_leaves_the_input_alone() -> None:
+    ctrl = np.array([[0.0, 0.0], [1.0, 2.0], [3.0, 2.0], [4.0, 0.0]])
+    c = BSplineCurve(ctrl, knots.clamped_uniform(4, 3), 3)
+    before = c.control_points.copy()
+    c.segment(0.2, 0.7)
+    np.testing.assert_array_equal(c.control_points, before)
+
+
+# -- reversed ---------------------------------------------------------------------------
+@given(sst.curves(degree=st.integers(1, 6), rational=st.booleans(), periodic=st.booleans()))
+def test_reversed_traverses_backwards_and_twice_is_the_curve(c: BSplineCurve) -> None:
+    a, b = c.domain
+    r = c.reversed()
+    assert r.domain == (a, b)
+    u = np.linspace(a, b, 31)[1:-1]
+    left = c.derivatives(u, 0, side="left")[:, 0]  # reversed's right limit = curve's left one
+    np.testing.assert_allclose(r((a + b) - u), left, rtol=0, atol=1e-9 * _scale(c))
+    rr = r.reversed()
+    np.testing.assert_allclose(rr(u), c(u), rtol=0, atol=1e-9 * _scale(c))
+    np.testing.assert_array_equal(np.sort(r.periodic_control_points, axis=0),
+                                  np.sort(c.periodic_control_points, axis=0))
+
+
+# -- with_seam_at -----------------------------------------------------------------------
+@given(sst.closed_curves(degree=st.integers(1, 5), rational=st.booleans(),
+                         seam_multiplicity=st.integers(1, 3)), st.floats(0.0, 1.0))
+def test_with_seam_at_is_the_same_closed_curve(c: BSplineCurve, f: float) -> None:
+    a, b = c.domain
+    x = a + f * (b - a)
+    assume(x < b)
+    m = c.with_seam_at(x)
+    assert m.is_periodic and m.domain[0] == x
+    assert m.period == pytest.approx(c.period, rel=1e-14)
+    v = np.linspace(x, m.domain[1], 37)[:-1]
+    np.testing.assert_allclose(m(v), c(v), rtol=0, atol=1e-9 * _scale(c))
+    tau = c.periodic_knots
+    assert tau is not None
+    grew = 0 if np.any(tau == x) else 1
+    assert m.periodic_control_points.shape[0] == c.periodic_control_points.shape[0] + grew
+
+
+def test_with_seam_at_knots_and_errors() -> None:
+    loop = BSplineCurve.closed([[1, 0], [0, 1], [-1, 0], [0, -1], [0.5, -0.5]], 2)
+    m = loop.with_seam_at(2.0)                   # an existing knot: no insertion
+    assert m.periodic_knots.tolist() == [2.0, 3.0, 4.0, 5.0, 6.0, 7.0]
+    assert loop.with_seam_at(0.0) is loop
+    np.testing.assert_allclose(loop.with_seam_at(7.5)(2.75), loop(2.75), atol=1e-15)
+    with pytest.raises(DomainError, match="closed"):
+        BSplineCurve([[0, 0], [1, 1]], [0, 0, 1, 1], 1).with_seam_at(0.5)
+    with pytest.raises(NonFiniteError):
+        loop.with_seam_at(float("inf"))
+
+
+# -- OCCT references --------------------------------------------------------------------
+pytest.importorskip("OCP")
+
+
+@given(sst.curves(degree=st.integers(1, 5), rational=st.booleans(), periodic=st.booleans(),
+                  occ_compatible=True), st.floats(0.05, 0.45), st.floats(0.55, 0.95))
+def test_segment_gives_occts_poles(c: BSplineCurve, f0: float, f1: float) -> None:
+    from splinecad.occ_ops_edit import occ_segment
+
+    a, b = c.domain
+    t0, t1 = a + f0 * (b - a), a + f1 * (b - a)
+    k = c.knots
+    assume(np.all(np.abs(k - t0) > 1e-6 * (b - a)) and np.all(np.abs(k - t1) > 1e-6 * (b - a)))
+    mine, ref = c.segment(t0, t1), occ_segment(c, t0, t1)
+    assert ref.domain == mine.domain
+    np.testing.assert_allclose(mine.knots, ref.knots, rtol=0, atol=1e-14 * (1 + abs(b)))
+    np.testing.assert_allclose(mine.control_points, ref.control_points, rtol=0,
+                               atol=1e-12 * _scale(c))
+
+
+@given(sst.curves(degree=st.integers(1, 5), rational=st.booleans(), periodic=st.booleans(),
+                  kind=st.sampled_from(["clamped", "repeated"]), occ_compatible=True))
+def test_reversed_gives_occts_reverse(c: BSplineCurve) -> None:
+    from splinecad.occ_ops_edit import occ_reversed
+
+    mine, ref = c.reversed(), occ_reversed(c)
+    np.testing.assert_array_equal(mine.periodic_control_points, ref.periodic_control_points)
+    a, b = c.domain
+    assert ref.domain == (a, b)
+    mk = mine.periodic_knots if mine.is_periodic else mine.knots
+    rk = ref.periodic_knots if ref.is_periodic else ref.knots
+    np.testing.assert_allclose(mk, rk, rtol=0, atol=4 * np.spacing(max(abs(a), abs(b))))
+
+
+def test_occt_reverse_of_an_unclamped_curve_reflects_the_whole_knot_vector() -> None:
+    """OCCT 7.9.3: Reverse() of an unclamped curve is not traversed by ReversedParameter."""
+    from splinecad.occ_ops_edit import occ_reversed, occ_reversed_parameter
+
+    c = BSplineCurve([[0, 0], [1, 2], [3, 2], [4, 0], [5, 1]], [0, 1, 2, 3, 4, 5, 7, 8], 2)
+    ref = occ_reversed(c)
+    u = 3.5
+    v = float(occ_reversed_parameter(c, [u])[0])
+    assert v == sum(c.domain) - u
+    assert ref.domain != c.domain            # the flat knots reflected about 0 + 8, not 2 + 5
+    np.testing.assert_allclose(c.reversed()(v), c(u), atol=1e-15)
+
+
+@given(sst.closed_curves(degree=st.integers(1, 5), dim=3, rational=st.booleans(),
+                         occ_compatible=True), st.floats(0.01, 0.99))
+def test_with_seam_at_gives_occts_set_origin(c: BSplineCurve, f: float) -> None:
+    from splinecad.occ_ops_edit import occ_set_origin
+
+    a, b = c.domain
+    x = a + f * (b - a)
+    mine, ref = c.with_seam_at(x), occ_set_origin(c, x)
+    assert mine.domain[0] == ref.domain[0] == x
+    assert mine.periodic_knots is not None and ref.periodic_knots is not None
+    np.testing.assert_allclose(mine.periodic_knots, ref.periodic_knots, rtol=0,
+                               atol=4 * np.spacing(abs(b) + (b - a)))
+    np.testing.assert_allclose(mine.periodic_control_points, ref.periodic_control_points,
+                               rtol=0, atol=1e-12 * _scale(c))
+
+
+def test_occt_segment_moves_an_end_next_to_a_knot() -> None:
+    """OCCT 7.9.3's Segment snaps t0 = knot + 1e-11 onto the knot; splinecad keeps t0."""
+    from splinecad.occ_ops_edit import occ_segment
+
+    c = BSplineCurve(np.eye(7, 3), [0, 0, 0, 0, 0.25, 0.5, 0.75, 1, 1, 1, 1], 3)
+    t0 = 0.25 + 1e-11
+    assert c.segment(t0, 0.9).domain == (t0, 0.9)
+    assert occ_segment(c, t0, 0.9).domain == (0.25, 0.9)
