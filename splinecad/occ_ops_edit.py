@@ -189,6 +189,12 @@ def occ_join(curves: Sequence[Any], *, tolerance: float = 1e-7) -> BSplineCurve:
     After=True, WithRatio=False)``: its parameters are shifted to start where
     the previous curve ends (the parametrization of :func:`splinecad.join`).
 
+    Notes
+    -----
+    OCCT matches either end of the curve it adds: a closed piece (both its
+    ends at the chain's end) is added reversed (measured on 7.9.3), where
+    :func:`splinecad.join` keeps every curve's direction.
+
     Raises
     ------
     splinecad.errors.OCCTError

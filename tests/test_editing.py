@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib.util
+
 import numpy as np
 import pytest
 from hypothesis import assume, given
@@ -10,6 +12,9 @@ from hypothesis import strategies as st
 from splinecad import BSplineCurve, knots
 from splinecad import strategies as sst
 from splinecad.errors import DomainError, InputTypeError, NonFiniteError
+
+needs_occ = pytest.mark.skipif(importlib.util.find_spec("OCP") is None,
+                               reason="OCP (OpenCASCADE) is not installed")
 
 
 def _scale(c: BSplineCurve) -> float:
@@ -128,9 +133,8 @@ def test_with_seam_at_knots_and_errors() -> None:
 
 
 # -- OCCT references --------------------------------------------------------------------
-pytest.importorskip("OCP")
 
-
+@needs_occ
 @given(sst.curves(degree=st.integers(1, 5), rational=st.booleans(), periodic=st.booleans(),
                   occ_compatible=True), st.floats(0.05, 0.45), st.floats(0.55, 0.95))
 def test_segment_gives_occts_poles(c: BSplineCurve, f0: float, f1: float) -> None:
@@ -147,6 +151,7 @@ def test_segment_gives_occts_poles(c: BSplineCurve, f0: float, f1: float) -> Non
                                atol=1e-12 * _scale(c))
 
 
+@needs_occ
 @given(sst.curves(degree=st.integers(1, 5), rational=st.booleans(), periodic=st.booleans(),
                   kind=st.sampled_from(["clamped", "repeated"]), occ_compatible=True))
 def test_reversed_gives_occts_reverse(c: BSplineCurve) -> None:
@@ -161,6 +166,7 @@ def test_reversed_gives_occts_reverse(c: BSplineCurve) -> None:
     np.testing.assert_allclose(mk, rk, rtol=0, atol=4 * np.spacing(max(abs(a), abs(b))))
 
 
+@needs_occ
 def test_occt_reverse_of_an_unclamped_curve_reflects_the_whole_knot_vector() -> None:
     """OCCT 7.9.3: Reverse() of an unclamped curve is not traversed by ReversedParameter."""
     from splinecad.occ_ops_edit import occ_reversed, occ_reversed_parameter
@@ -174,6 +180,7 @@ def test_occt_reverse_of_an_unclamped_curve_reflects_the_whole_knot_vector() -> 
     np.testing.assert_allclose(c.reversed()(v), c(u), atol=1e-15)
 
 
+@needs_occ
 @given(sst.closed_curves(degree=st.integers(1, 5), dim=3, rational=st.booleans(),
                          occ_compatible=True), st.floats(0.01, 0.99))
 def test_with_seam_at_gives_occts_set_origin(c: BSplineCurve, f: float) -> None:
@@ -190,6 +197,7 @@ def test_with_seam_at_gives_occts_set_origin(c: BSplineCurve, f: float) -> None:
                                rtol=0, atol=1e-12 * _scale(c))
 
 
+@needs_occ
 def test_occt_segment_moves_an_end_next_to_a_knot() -> None:
     """OCCT 7.9.3's Segment snaps t0 = knot + 1e-11 onto the knot; splinecad keeps t0."""
     from splinecad.occ_ops_edit import occ_segment
@@ -198,3 +206,141 @@ def test_occt_segment_moves_an_end_next_to_a_knot() -> None:
     t0 = 0.25 + 1e-11
     assert c.segment(t0, 0.9).domain == (t0, 0.9)
     assert occ_segment(c, t0, 0.9).domain == (0.25, 0.9)
+
+
+# -- reduce_degree ------------------------------------------------------------------------
+@given(sst.curves(degree=st.integers(1, 6), rational=st.booleans(),
+                  kind=st.sampled_from(["clamped", "repeated", "clamped_uniform", "unclamped"])),
+       st.integers(1, 2))
+def test_elevate_then_reduce_gives_the_curve_back(c: BSplineCurve, times: int) -> None:
+    base = c.clamped()
+    up = base.elevate_degree(times)
+    back = up
+    for _ in range(times):
+        back = back.reduce_degree(tol=1e-9)
+    assert back.degree == base.degree
+    np.testing.assert_array_equal(back.knots, base.knots)
+    np.testing.assert_allclose(back.control_points, base.control_points, rtol=0,
+                               atol=1e-9 * _scale(c))
+    if base.weights is not None:
+        assert back.weights is not None
+        np.testing.assert_allclose(back.weights / back.weights[0],
+                                   base.weights / base.weights[0], rtol=1e-9)
+
+
+@given(sst.curves(degree=st.integers(2, 6), rational=st.booleans(),
+                  kind=st.sampled_from(["clamped", "repeated", "clamped_uniform"])))
+def test_reduction_stays_within_its_bound(c: BSplineCurve) -> None:
+    from splinecad._reduce import reduction
+
+    a, b = c.domain
+    d, m = knots.multiplicities(c.knots)
+    inner = d[(d > a) & (d < b) & (m <= c.degree)]
+    f = c.refine(inner) if inner.size else c       # reducible piece by piece
+    res = reduction(f)
+    assume(res.bound < 1e3)
+    if f.weights is not None:
+        assume(bool((res.hom[:, -1] > 0).all()))
+    red = f.reduce_degree(tol=res.bound * (1 + 1e-12) + 1e-15)
+    u = np.linspace(a, b, 201)[:-1]
+    dev = float(np.linalg.norm(red(u) - f(u), axis=-1).max())
+    assert dev <= res.bound * f.size + 1e-12 * _scale(c)
+
+
+def test_reduce_degree_errors() -> None:
+    from splinecad.errors import DegreeError, DegreeReductionError, SplineError
+
+    c = BSplineCurve([[0, 0], [1, 2], [3, 2], [4, 0]], [0, 0, 0, 0.5, 1, 1, 1], 2)
+    with pytest.raises(DegreeReductionError, match="error bound reaches") as info:
+        c.reduce_degree(tol=1e-3)
+    assert info.value.deviation > 0.5 and info.value.tol == 1e-3
+    import pickle
+
+    again = pickle.loads(pickle.dumps(info.value))
+    assert again.deviation == info.value.deviation
+    with pytest.raises(DegreeError):
+        BSplineCurve([[0, 0], [1, 1]], [0, 0, 1, 1], 1).reduce_degree()
+    with pytest.raises(DomainError, match="clamped"):
+        BSplineCurve.closed([[1, 0], [0, 1], [-1, 0], [0, -1]], 2).reduce_degree()
+    with pytest.raises(SplineError, match="tol"):
+        c.reduce_degree(tol=-1.0)
+    # a curve that is a quadratic on each piece reduces after refine(): the pieces' joints
+    # keep one order of continuity less
+    q = c.refine([0.5]).elevate_degree()
+    assert q.reduce_degree().degree == 2
+
+
+# -- join -----------------------------------------------------------------------------
+@given(sst.curves(degree=st.integers(1, 5), rational=st.booleans(), periodic=st.booleans()),
+       st.floats(0.2, 0.4), st.floats(0.6, 0.8), st.integers(0, 2))
+def test_join_of_the_pieces_is_the_curve(c: BSplineCurve, f1: float, f2: float,
+                                         elevate: int) -> None:
+    import splinecad
+
+    base = c.clamped()
+    a, b = base.domain
+    u1, u2 = a + f1 * (b - a), a + f2 * (b - a)
+    pieces = [base.segment(a, u1), base.segment(u1, u2).elevate_degree(elevate),
+              base.segment(u2, b)]
+    joined = splinecad.join(pieces)
+    assert joined.degree == base.degree + elevate and joined.is_clamped
+    assert joined.domain[0] == a and joined.domain[1] == pytest.approx(b, abs=1e-12 * (1 + abs(b)))
+    u = np.linspace(a, b, 61)[1:-1]
+    np.testing.assert_allclose(joined(u), base(u), rtol=0, atol=1e-9 * _scale(c))
+
+
+def test_join_errors_and_parametrization() -> None:
+    import splinecad
+    from splinecad.errors import DimensionError, JoinError, SplineError
+
+    line = BSplineCurve([[0.0, 0.0], [1.0, 0.0]], [0, 0, 1, 1], 1)
+    arc = BSplineCurve([[1.0, 0.0], [2.0, 0.0], [2.0, 1.0]], [5, 5, 5, 7, 7, 7], 2,
+                       weights=[1.0, 0.5, 2.0])
+    chain = splinecad.join([line, arc])
+    assert chain.domain == (0.0, 3.0) and chain.is_rational
+    np.testing.assert_allclose(chain(2.0), arc(6.0), atol=1e-15)     # shifted by 1 - 5
+    np.testing.assert_allclose(chain(0.5), line(0.5), atol=1e-15)
+    with pytest.raises(JoinError, match=r"curves\[1\] starts 1.41421") as info:
+        splinecad.join([line, BSplineCurve([[2.0, 1.0], [1.0, 0.0]], [0, 0, 1, 1], 1)])
+    assert info.value.index == 1 and "reversed()" in str(info.value)
+    with pytest.raises(SplineError, match="at least one"):
+        splinecad.join([])
+    with pytest.raises(InputTypeError, match=r"curves\[1\]"):
+        splinecad.join([line, "arc"])  # type: ignore[list-item]
+    with pytest.raises(DimensionError):
+        splinecad.join([line, BSplineCurve([[1.0, 0, 0], [2, 0, 0]], [0, 0, 1, 1], 1)])
+    gap = BSplineCurve([[1.0, 1e-6], [2.0, 0.0]], [0, 0, 1, 1], 1)
+    with pytest.raises(JoinError):
+        splinecad.join([line, gap])
+    joined = splinecad.join([line, gap], tol=1e-5)               # the midpoint of the ends
+    np.testing.assert_allclose(joined.control_points[1], [1.0, 5e-7])
+
+
+@needs_occ
+def test_join_matches_occts_composite_curve() -> None:
+    import splinecad
+    from splinecad.occ_ops_edit import occ_join
+
+    rng = np.random.default_rng(4)
+    c1 = BSplineCurve(rng.normal(size=(5, 3)), [0, 0, 0, 0, 0.5, 1, 1, 1, 1], 3)
+    p2 = rng.normal(size=(4, 3))
+    p2[0] = c1(1.0)
+    c2 = BSplineCurve(p2, [2, 2, 2, 3, 5, 5, 5], 2)
+    mine, ref = splinecad.join([c1, c2]), occ_join([c1, c2])
+    np.testing.assert_array_equal(mine.knots, ref.knots)
+    np.testing.assert_allclose(mine.control_points, ref.control_points, atol=1e-15)
+
+
+@needs_occ
+def test_occt_composite_curve_reverses_a_closed_piece() -> None:
+    """OCCT 7.9.3 adds a piece whose both ends meet the chain reversed; join keeps it."""
+    import splinecad
+    from splinecad.occ_ops_edit import occ_join
+
+    first = BSplineCurve([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], [0, 0, 1, 1], 1)
+    loop = BSplineCurve.closed([[1.0, 0, 0], [2, 0, 0], [2, 1, 0], [1, 1, 0]], 3).clamped()
+    loop = loop.transformed(np.hstack([np.eye(3), (first(1.0) - loop(0.0))[:, None]]))
+    mine, ref = splinecad.join([first, loop]), occ_join([first, loop])
+    u = 1.0 + 1.5
+    np.testing.assert_allclose(mine(u), loop(1.5), atol=1e-14)
+    np.testing.assert_allclose(ref(u), loop(4.0 - 1.5), atol=1e-14)   # traversed backwards

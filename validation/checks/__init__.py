@@ -50,6 +50,8 @@ CHECKS: dict[str, Check] = {
     "segment": editing.segment,
     "reversed": editing.reversed_check,
     "seam": editing.seam,
+    "join": editing.join,
+    "reduce-degree": editing.reduce_degree,
 }
 
 __all__ = ["CHECKS", "TOL", "CheckResult", "Context", "run_checks"]

@@ -335,3 +335,218 @@ def seam(ctx: Context) -> CheckResult:
     knot_tol = 4 * float(np.spacing(max(abs(hi), period)))
     return _judge(ctx, name, quantity, ratio, detail, mine, ref, 2 * ins, knot_tol,
                   "InsertKnot + SetOrigin", u, v, v, 2 * ins + shift)
+
+
+# -- join ----------------------------------------------------------------------------------
+def join(ctx: Context) -> CheckResult:
+    """The curve cut in three (one piece elevated, one rational) and joined: the curve again."""
+    import splinecad
+
+    name = "join"
+    c = ctx.curve
+    rng = ctx.rng(name)
+    a, b = ctx.a, ctx.b
+    base = c.clamped() if c.is_periodic else c
+    u1, u2 = np.sort(rng.uniform(a + 0.1 * ctx.length, b - 0.1 * ctx.length, 2))
+    if u2 - u1 < 0.05 * ctx.length:
+        u2 = min(u1 + 0.05 * ctx.length, b - 0.01 * ctx.length)
+    pieces = [base.segment(a, float(u1)), base.segment(float(u1), float(u2)),
+              base.segment(float(u2), b)]
+    notes = []
+    if c.degree < 12:
+        pieces[1] = pieces[1].elevate_degree()
+        notes.append("middle piece elevated")
+    if not pieces[2].is_rational:
+        w = np.full(pieces[2].n_control, 2.0)
+        pieces[2] = BSplineCurve(pieces[2].control_points, pieces[2].knots, pieces[2].degree,
+                                 weights=w)
+        notes.append("last piece rational (weights 2)")
+    tol = 1e-9 * max(c.size, np.finfo(float).tiny)
+    mine = splinecad.join(pieces, tol=tol)
+    # a gap far above tol is refused, naming the piece
+    moved = pieces[2].transformed(np.hstack([np.eye(c.dim), np.full((c.dim, 1), 1e-3 * c.size)]))
+    try:
+        splinecad.join([pieces[0], pieces[1], moved], tol=tol)
+        refused = "NOT refused"
+    except splinecad.errors.JoinError as exc:
+        refused = "refused" if exc.index == 2 else f"refused naming curves[{exc.index}]"
+    u = _samples(rng, a, b, base.knots)
+    ins = 2 * _insertion_bound(c)
+    shift = 4 * float(np.spacing(max(abs(a), abs(b)))) * _speed(ctx)
+    ratio, diff = _geometry_ratio(c, mine, u, u, ins + shift, last_left=True)
+    if refused != "refused":
+        ratio = max(ratio, 1.0 / TOL)
+    detail = (f"cut at {u1:.6g}, {u2:.6g} ({', '.join(notes) or 'as they are'}); joined"
+              f" {_describe(mine)}; max |joined(u) - curve(u)| {diff:.1e} ({ratio:.2f} of its"
+              f" bound); a 1e-3 gap {refused}")
+    quantity = "max |join(pieces)(u) - curve(u)| in units of its bound x TOL"
+    ops = edit_ops()
+    if ctx.occ is None or ops is None:
+        return result(name, ratio * TOL, quantity, count=u.size,
+                      detail=detail + f"; OCCT n/a ({ctx.occ_reason})")
+    res = result(name, ratio * TOL, quantity, count=u.size, detail=detail)
+    try:
+        ref = ops.occ_join(pieces, tolerance=tol)
+    except SplineError as exc:
+        res.occt_discrepancy = f"OCCT's CompCurveToBSplineCurve failed: {exc}"
+        res.discrepancy_of, res.discrepancy_kind = "OCCT", "invalid-result"
+        return res
+    dp, dk, _ = _pole_difference(mine, ref)
+    if dp <= ins and dk <= 8 * float(np.spacing(max(abs(a), abs(b), ctx.length))):
+        res.detail += f"; same poles/knots as OCCT (poles {dp:.1e}, knots {dk:.1e})"
+        return res
+    # OCCT removes the junction knots within its tolerance: compare the geometry exactly
+    pick = np.unique(np.linspace(0, u.size - 2, min(u.size - 1, 6)).astype(int))
+    if ref.domain != mine.domain:
+        res.detail += f"; OCCT's domain [{ref.domain[0]:.17g}, {ref.domain[1]:.17g}]"
+    inside = (u[pick] >= ref.domain[0]) & (u[pick] <= ref.domain[1])
+    e_mine = _exact_moved(c, mine, u[pick], u[pick])
+    e_ref = (_exact_moved(c, ref, u[pick][inside], u[pick][inside]) if inside.all()
+             else float("inf"))
+    allowed = tol + ins + shift
+    res.detail += (f"; OCCT {_describe(ref)} (its junction knots removed within tolerance"
+                   f" {tol:.1e}); exact geometry change: splinecad {e_mine:.1e}, OCCT"
+                   f" {e_ref:.1e} (allowed {allowed:.1e})")
+    if e_mine > ins + shift:
+        res.status = "fail"
+        res.measured = max(res.measured or 0.0, e_mine / (ins + shift) * TOL)
+    if e_ref > allowed:
+        res.occt_discrepancy = (f"OCCT's CompCurveToBSplineCurve moved the curve by"
+                                f" {e_ref:.3e} (exact arithmetic), more than its tolerance"
+                                f" {tol:.1e}; pieces {[_describe(q) for q in pieces]}")
+        res.occt_figure = e_ref / ctx.scale
+        res.discrepancy_of, res.discrepancy_kind = "OCCT", "geometry"
+    return res
+
+
+# -- degree reduction -------------------------------------------------------------------
+def _bezier_difference(ctx: Context, base: BSplineCurve, ops: Any) -> str:
+    """splinecad's Bezier pieces (the reduction's first stage) vs OCCT's decomposition."""
+    from splinecad._reduce import _pieces
+    from splinecad._removal import _centred, _uncentred
+
+    p = base.degree
+    pieces, _, _ = _pieces(_centred(base, None).astype(np.longdouble),
+                           np.asarray(base.knots).astype(np.longdouble), p)
+    try:
+        ref = ops.occ_bezier_pieces(base)
+    except SplineError as exc:
+        return f"OCCT's Bezier decomposition failed: {exc}"
+    if len(ref) != len(pieces):
+        return f"OCCT gives {len(ref)} Bezier arcs, splinecad {len(pieces)}"
+    worst = 0.0
+    for mine_h, r in zip(pieces, ref):
+        h = np.asarray(_uncentred(base, np.asarray(mine_h, dtype=np.float64)))
+        pts = h[:, :-1] / h[:, -1:] if base.weights is not None else h
+        worst = max(worst, float(np.abs(pts - r.control_points[:, : base.dim]).max()))
+    return f"Bezier pieces vs OCCT's {worst / ctx.scale:.1e} of the scale"
+
+
+def reduce_degree(ctx: Context) -> CheckResult:
+    """elevate then reduce is the curve; a refined curve reduced stays within its bound."""
+    from splinecad._reduce import reduction
+    from splinecad.errors import DegreeReductionError
+
+    name = "reduce-degree"
+    c = ctx.curve
+    if c.degree > 14:
+        return not_applicable(name, f"degree {c.degree}: the elevated curve's reduction is"
+                                    " checked up to degree 15")
+    base = c.clamped()  # closed curves opened at the seam, unclamped ones clamped
+    rng = ctx.rng(name)
+    size = max(base.size, np.finfo(float).tiny)
+    # 1. elevate then reduce: the same poles back, within the reduction's own bound
+    up = base.elevate_degree()
+    back = reduction(up)
+    again = base._from_hom(back.hom, back.knots, base.degree)
+    same_knots = bool(np.array_equal(again.knots, base.knots))
+    pole = float(np.abs(again.control_points - base.control_points).max())
+    if again.weights is not None and base.weights is not None:
+        pole = max(pole, float(np.abs(again.weights / again.weights[0]
+                                      - base.weights / base.weights[0]).max()) * ctx.scale)
+    u = _samples(rng, ctx.a, ctx.b, base.knots, 60)
+    ins = 2 * _insertion_bound(up)
+    r1, d1 = _geometry_ratio(base, again, u, u, ins + back.bound * size, last_left=True)
+    # the poles: the elevation's rounding, amplified as much as the reduction's bound says
+    pole_tol = ins + 4 * back.bound * size
+    r_pole = pole / pole_tol
+    # 2. a refined curve reduced piece by piece: the deviation never above the bound
+    inner, mults = _inner_knots(base)
+    refined = base.refine(inner) if inner.size else base
+    res = reduction(refined) if base.degree > 1 else back
+    red = refined._from_hom(res.hom, res.knots, base.degree - 1) if base.degree > 1 else None
+    r2 = 0.0
+    d2 = 0.0
+    api = "n/a (degree 1)"
+    if red is not None and np.all(res.hom[:, -1] > 0 if base.weights is not None else True):
+        r2, d2 = _geometry_ratio(refined, red, u, u, ins + res.bound * size, last_left=True)
+        mids = 0.5 * (res.breaks[:-1] + res.breaks[1:])
+        pick = np.unique(np.concatenate([res.breaks[:-1], mids]))[:8]
+        exact = _exact_moved(refined, red, pick, pick) / (res.bound * size + ins)
+        r2 = max(r2, exact)
+        api = _api_contract(refined, res.bound, DegreeReductionError)
+    worst = max(r1, r_pole, r2, 0.0 if same_knots else 1.0 / TOL, 0.0 if api == "ok" or
+                api.startswith("n/a") else 1.0 / TOL)
+    detail = (f"elevate+reduce: knots {'same' if same_knots else 'DIFFER'}, poles {pole:.1e}"
+              f" ({r_pole:.2f} of {pole_tol:.1e}), geometry {d1:.1e} ({r1:.2f} of its bound),"
+              f" reduction bound {back.bound:.1e}; refined curve reduced: bound"
+              f" {res.bound:.2e}, sampled+exact deviation {d2 / size:.2e} ({r2:.2f} of the"
+              " bound);"
+              f" tol contract {api}")
+    quantity = "max of pole/geometry errors over their bounds (elevate+reduce, refined) x TOL"
+    out = result(name, worst * TOL, quantity, count=u.size, detail=detail)
+    ops = edit_ops()
+    if ctx.occ is None or ops is None or up.degree > 25:
+        out.detail += f"; OCCT n/a ({ctx.occ_reason or 'degree above 25'})"
+        return out
+    out.detail += "; " + _bezier_difference(ctx, base, ops)
+    try:
+        cont = int(min(2, max(0, (c.degree - 1) // 2)))
+        ref, max_err = ops.occ_approximate(up, c.degree, tolerance=max(1e-9 * size, 1e-12),
+                                           continuity=cont)
+        occ_dev = float(np.linalg.norm(ref(u)[:, : c.dim] - up(u), axis=-1).max())
+        out.detail += (f"; OCCT ApproxCurve at degree {c.degree} (C{cont}): {ref.n_control}"
+                       f" poles (splinecad {again.n_control}), deviation {occ_dev / size:.1e}"
+                       f" of the size (reports {max_err / size:.1e})")
+        if occ_dev > 10 * max(max_err, 1e-9 * size) + ins:
+            out.occt_discrepancy = (f"OCCT's GeomConvert_ApproxCurve reports MaxError"
+                                    f" {max_err:.2e} but deviates by {occ_dev:.2e}")
+            out.occt_figure = occ_dev / size
+            out.discrepancy_of, out.discrepancy_kind = "OCCT", "accuracy"
+        elif c.weights is None and occ_dev > 1e3 * 1e-9 * size:
+            # the curve is exactly of degree p (it was elevated), and polynomial: OCCT's
+            # polynomial approximation could reach the tolerance and does not
+            out.occt_discrepancy = (
+                f"OCCT's GeomConvert_ApproxCurve at degree {c.degree} (C{cont}), asked for"
+                f" 1e-9 of the size, deviates by {occ_dev / size:.2e} of it with"
+                f" {ref.n_control} poles; the curve is exactly of that degree (splinecad's"
+                f" reduction: {again.n_control} poles, {d1 / size:.1e})")
+            out.occt_figure = occ_dev / size
+            out.discrepancy_of, out.discrepancy_kind = "OCCT", "accuracy"
+    except SplineError as exc:
+        out.detail += f"; OCCT ApproxCurve failed: {exc}"
+    return out
+
+
+def _inner_knots(c: BSplineCurve) -> tuple[FloatArray, FloatArray]:
+    from splinecad import knots as _knots
+
+    d, m = _knots.multiplicities(np.asarray(c.knots))
+    a, b = c.domain
+    sel = (d > a) & (d < b) & (m <= c.degree)
+    return d[sel], m[sel]
+
+
+def _api_contract(curve: BSplineCurve, bound: float, error: Any) -> str:
+    """reduce_degree succeeds at tol just above its bound and raises just below it."""
+    if not bound > 0 or not np.isfinite(bound):
+        return "n/a (bound 0)"
+    try:
+        curve.reduce_degree(tol=bound * (1 + 1e-9))
+    except error:
+        return "raised at tol above its bound"
+    try:
+        curve.reduce_degree(tol=bound * (1 - 1e-9))
+    except error as exc:
+        return "ok" if exc.deviation == bound else f"deviation {exc.deviation} != {bound}"
+    return "did not raise at tol below its bound"
