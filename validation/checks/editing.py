@@ -528,7 +528,7 @@ def reduce_degree(ctx: Context) -> CheckResult:
     return out
 
 
-def _inner_knots(c: BSplineCurve) -> tuple[FloatArray, FloatArray]:
+def _inner_knots(c: BSplineCurve) -> tuple[FloatArray, Any]:
     from splinecad import knots as _knots
 
     d, m = _knots.multiplicities(np.asarray(c.knots))
