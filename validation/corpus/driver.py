@@ -3,8 +3,9 @@
 The client walks the corpus lazily (:func:`~validation.corpus.discover.iter_files`),
 skips files already in the store (``resume``), and keeps a bounded window of
 files in flight on the cluster (a few per worker thread, submitted in batches
-with ``Client.map``); every finished file is written to the store and
-released, so the client's memory does not grow with the corpus.
+with ``Client.map``, largest file of a batch first); every finished file is
+written to the store and released, so the client's memory does not grow with
+the corpus.
 
 Failures, file by file:
 
@@ -19,6 +20,13 @@ Failures, file by file:
   worker takes no bystander with it); for your own scheduler set them with
   ``DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES=1`` and
   ``DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION=1.0``.
+
+Cost on the workers' cores: a task only waits on its audit process's pipe, but
+a Dask worker's statistical profiler samples its threads every 10 ms; measured
+on an idle embedded cluster of two workers it takes a third of Dask's own CPU.
+The embedded cluster turns it off and polls memory and system use less often
+(:data:`LOCAL_CONFIG`); for your own workers set
+``DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False``.
 """
 
 from __future__ import annotations
@@ -49,7 +57,10 @@ WORKER_WAIT = 300.0
 
 #: Scheduler settings of the embedded cluster (see the module's description).
 LOCAL_CONFIG = {"distributed.scheduler.allowed-failures": 1,
-                "distributed.scheduler.worker-saturation": 1.0}
+                "distributed.scheduler.worker-saturation": 1.0,
+                "distributed.worker.profile.enabled": False,
+                "distributed.worker.memory.monitor-interval": "1s",
+                "distributed.admin.system-monitor.interval": "2s"}
 
 
 @dataclass
@@ -103,7 +114,17 @@ def _pending_paths(files: Iterable[str], store: CorpusStore, batch: int,
                 seen.add(fid)
                 todo.append(p)
         if todo:
+            # largest first within a batch: the big files start early and the last
+            # ones to finish are small, so no worker idles long at the end of a run
+            todo.sort(key=_size, reverse=True)
             yield todo
+
+
+def _size(path: str) -> int:
+    try:
+        return os.path.getsize(path)
+    except OSError:
+        return 0
 
 
 def connect(scheduler: str | None = None, workers: int | None = None) -> tuple[Any, Any]:
