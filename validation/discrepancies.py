@@ -69,6 +69,21 @@ KINDS: dict[str, Kind] = {k.name: k for k in (
          "GeomLProp_CLProps' tangent or curvature differ from the formulas on exact"
          " derivatives (rational arithmetic) by more than the propagated tolerance, while"
          " splinecad's agree (they inherit OCCT's D1/D2 accuracy at high degree)."),
+    Kind("segment-snap", "OCCT's Segment moves an end onto a nearby knot",
+         "Geom_BSplineCurve::Segment(t0, t1) with an end within about 1e-9 of a knot returns"
+         " the piece from the knot instead (also with theTolerance = 1e-14), so the piece"
+         " starts elsewhere than asked; splinecad's segment keeps t0 and t1."),
+    Kind("reverse-domain", "OCCT's Reverse of an unclamped curve leaves ReversedParameter wrong",
+         "Geom_BSplineCurve::Reverse reflects the whole flat knot vector, while"
+         " ReversedParameter(u) reflects the domain: on an unclamped curve the reversed"
+         " curve at ReversedParameter(u) is not the point at u (exact arithmetic)."),
+    Kind("composite-curve", "OCCT's CompCurveToBSplineCurve moves the chain",
+         "GeomConvert_CompCurveToBSplineCurve's result is farther from the pieces than its"
+         " tolerance (exact arithmetic), or it fails."),
+    Kind("approximation", "OCCT's ApproxCurve misses a curve of its own degree",
+         "GeomConvert_ApproxCurve at degree p, asked for 1e-9 of the size, deviates far more"
+         " from a polynomial curve that is exactly of degree p (an elevated one), where"
+         " splinecad's degree reduction (The NURBS Book A5.11) gives the curve back."),
     Kind("projection", "OCCT's projection returns a local minimum",
          "GeomAPI_ProjectPointOnCurve's nearest point is farther than the global minimum"
          " splinecad finds (checked against dense sampling): OCCT's search misses the"
@@ -80,7 +95,9 @@ _BY_CHECK = {"eval-random": "evaluation", "eval-knots": "evaluation",
              "elevate-degree": "operation", "interpolation": "periodic-interpolation",
              "continuity-api": "remove-knot", "remove-knot": "remove-knot",
              "length": "length", "geometry": "local-properties",
-             "closest-point": "projection"}
+             "closest-point": "projection", "segment": "segment-snap",
+             "reversed": "reverse-domain", "join": "composite-curve",
+             "reduce-degree": "approximation"}
 
 
 def kind_of(result: dict[str, Any]) -> str:

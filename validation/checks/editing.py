@@ -144,7 +144,7 @@ def _speed(ctx: Context) -> float:
 def _judge(ctx: Context, name: str, quantity: str, own_ratio: float, detail: str,
            mine: BSplineCurve, ref: BSplineCurve | None, pole_tol: float, knot_tol: float,
            what: str, u: FloatArray, v_mine: FloatArray, v_ref: FloatArray,
-           exact_tol: float, side: str = "right") -> CheckResult:
+           exact_tol: float, side: str = "right", kind: str = "geometry") -> CheckResult:
     """The verdict: splinecad's own geometry, then the same poles as OCCT or exact referee."""
     res = result(name, own_ratio * TOL, quantity, count=u.size, detail=detail)
     if ref is None:
@@ -176,7 +176,7 @@ def _judge(ctx: Context, name: str, quantity: str, own_ratio: float, detail: str
                                 f" {_describe(ctx.curve)}")
         res.occt_figure = e_ref / ctx.scale
         res.discrepancy_of = "OCCT"
-        res.discrepancy_kind = "geometry"
+        res.discrepancy_kind = kind
     return res
 
 
@@ -246,7 +246,7 @@ def segment(ctx: Context) -> CheckResult:
             f" {rb:.17g}]: an end moved by {moved:.2e} ({moved / ctx.length:.1e} of the"
             f" domain, onto a knot); {how}")
         res.occt_figure = moved / ctx.length
-        res.discrepancy_of, res.discrepancy_kind = "OCCT", "geometry"
+        res.discrepancy_of, res.discrepancy_kind = "OCCT", "segment-snap"
         return res
     knot_tol = 4 * float(np.spacing(max(abs(t0), abs(t1), ctx.length)))
     return _judge(ctx, name, quantity, ratio, detail, mine, ref, 2 * ins, knot_tol,
@@ -280,7 +280,8 @@ def reversed_check(ctx: Context) -> CheckResult:
     par = float(np.abs(v_ref - v).max())
     knot_tol = 4 * float(np.spacing(max(abs(a), abs(b))))
     res = _judge(ctx, name, quantity, ratio, detail, mine, ref, 0.0, knot_tol, "Reverse",
-                 u, v, np.clip(v_ref, a, b), shift + 2 * _insertion_bound(c), side="left")
+                 u, v, np.clip(v_ref, a, b), shift + 2 * _insertion_bound(c), side="left",
+                 kind="reverse-domain")
     if ref.domain != mine.domain:
         res.detail += (f"; OCCT's reversed curve has the domain [{ref.domain[0]:.9g},"
                        f" {ref.domain[1]:.9g}], not [{a:.9g}, {b:.9g}]: Reverse reflects the"
@@ -290,7 +291,7 @@ def reversed_check(ctx: Context) -> CheckResult:
         res.occt_discrepancy = (f"OCCT's ReversedParameter differs from a + b - u by {par:.2e}"
                                 f" (allowed {knot_tol:.1e})")
         res.occt_figure = par / ctx.length
-        res.discrepancy_of, res.discrepancy_kind = "OCCT", "geometry"
+        res.discrepancy_of, res.discrepancy_kind = "OCCT", "reverse-domain"
     return res
 
 
@@ -373,7 +374,9 @@ def join(ctx: Context) -> CheckResult:
     u = _samples(rng, a, b, base.knots)
     ins = 2 * _insertion_bound(c)
     shift = 4 * float(np.spacing(max(abs(a), abs(b)))) * _speed(ctx)
-    ratio, diff = _geometry_ratio(c, mine, u, u, ins + shift, last_left=True)
+    # the joined domain's end is the sum of the pieces' widths, rounded: clip to it
+    v = np.clip(u, *mine.domain)
+    ratio, diff = _geometry_ratio(c, mine, u, v, ins + shift, last_left=True)
     if refused != "refused":
         ratio = max(ratio, 1.0 / TOL)
     detail = (f"cut at {u1:.6g}, {u2:.6g} ({', '.join(notes) or 'as they are'}); joined"
@@ -400,7 +403,7 @@ def join(ctx: Context) -> CheckResult:
     if ref.domain != mine.domain:
         res.detail += f"; OCCT's domain [{ref.domain[0]:.17g}, {ref.domain[1]:.17g}]"
     inside = (u[pick] >= ref.domain[0]) & (u[pick] <= ref.domain[1])
-    e_mine = _exact_moved(c, mine, u[pick], u[pick])
+    e_mine = _exact_moved(c, mine, u[pick], v[pick])
     e_ref = (_exact_moved(c, ref, u[pick][inside], u[pick][inside]) if inside.all()
              else float("inf"))
     allowed = tol + ins + shift
@@ -415,7 +418,7 @@ def join(ctx: Context) -> CheckResult:
                                 f" {e_ref:.3e} (exact arithmetic), more than its tolerance"
                                 f" {tol:.1e}; pieces {[_describe(q) for q in pieces]}")
         res.occt_figure = e_ref / ctx.scale
-        res.discrepancy_of, res.discrepancy_kind = "OCCT", "geometry"
+        res.discrepancy_of, res.discrepancy_kind = "OCCT", "composite-curve"
     return res
 
 
@@ -512,7 +515,7 @@ def reduce_degree(ctx: Context) -> CheckResult:
             out.occt_discrepancy = (f"OCCT's GeomConvert_ApproxCurve reports MaxError"
                                     f" {max_err:.2e} but deviates by {occ_dev:.2e}")
             out.occt_figure = occ_dev / size
-            out.discrepancy_of, out.discrepancy_kind = "OCCT", "accuracy"
+            out.discrepancy_of, out.discrepancy_kind = "OCCT", "approximation"
         elif c.weights is None and occ_dev > 1e3 * 1e-9 * size:
             # the curve is exactly of degree p (it was elevated), and polynomial: OCCT's
             # polynomial approximation could reach the tolerance and does not
@@ -522,7 +525,7 @@ def reduce_degree(ctx: Context) -> CheckResult:
                 f" {ref.n_control} poles; the curve is exactly of that degree (splinecad's"
                 f" reduction: {again.n_control} poles, {d1 / size:.1e})")
             out.occt_figure = occ_dev / size
-            out.discrepancy_of, out.discrepancy_kind = "OCCT", "accuracy"
+            out.discrepancy_of, out.discrepancy_kind = "OCCT", "approximation"
     except SplineError as exc:
         out.detail += f"; OCCT ApproxCurve failed: {exc}"
     return out
