@@ -30,6 +30,11 @@ range:
   rule (A4.2) in the scaled units.  Orders above the degree of a polynomial
   curve are exact zeros; every order costs O(p dim).
 
+Points only (no derivatives) take two faster forms: polynomial curves up to
+:data:`TAYLOR_MAX_DEGREE` the centred power form below, rational curves the
+span's Bernstein form of the homogeneous curve (:mod:`splinecad._bernstein`:
+non-negative combinations only, so no cancellation whatever the weights).
+
 The per-span power basis (Horner in ``s = (u - u_i) / h``) that this replaced
 was faster for low degrees but lost far more than rounding: ``P / h^k``
 underflowed, ``s`` rounded next to short spans, and rational spans with very
@@ -500,6 +505,7 @@ class SpanData(NamedTuple):
     wts: Any  # points where a rational span needs its weights scaled afresh
     kexp: int  # the knots' power-of-two scale exponent
     inv: Any  # (n_spans, p (p + 1) / 2) reciprocals of the basis triangle's denominators
+    bern: Any = None  # rational points' Bernstein form (splinecad._bernstein), or None
 
     @property
     def order(self) -> int:
@@ -554,8 +560,14 @@ def prepare_spans(knots, bp, bpidx, ctrl, weights, degree, order) -> SpanData:
         coef = np.where(safe[:, None, None], np.ldexp(coef, np.where(safe[:, None], aexp, 0)
                                                       [:, None, :]), coef)
         taylor = (np.ascontiguousarray(coef), mid, ihh, scaled)
+    bern = None
+    if weights is not None:
+        from . import _bernstein
+
+        if p <= _bernstein.BERNSTEIN_MAX_DEGREE:
+            bern = _bernstein.bezier_points(knots, bpidx, p, loc, big)
     return SpanData(knots, np.ascontiguousarray(bp), bpidx, p, loc, fac, big, aexp, texp,
-                    origin, uscale, taylor, ctrl, wts, kexp, inv)
+                    origin, uscale, taylor, ctrl, wts, kexp, inv, bern)
 
 
 PARALLEL_THRESHOLD = 20000
@@ -625,7 +637,20 @@ def evaluate(data: SpanData, u: np.ndarray, nd: int, left_side: bool) -> np.ndar
     if data.uscale != 1.0:  # knots beyond 2^1000: parameters in the knots' scaled units
         u = u * data.uscale
 
+    def general(idx: np.ndarray) -> None:  # points the Bernstein form leaves to this kernel
+        sub = np.ascontiguousarray(u[idx])
+        tmp = np.empty((idx.size, 1, dim))
+        _eval_chunk(data.knots, data.bp, data.bpidx, data.degree, data.loc, data.fac,
+                    data.big, data.aexp, data.texp, data.origin, data.uscale, data.ctrl,
+                    data.wts, data.kexp, data.inv, sub, 0, left_side, binom, tmp, 0, idx.size)
+        out[idx] = tmp
+
     def run(start: int, stop: int) -> None:
+        if nd == 0 and data.bern is not None:
+            from . import _bernstein
+
+            _bernstein.rational_points(data, data.bern, u, left_side, out, start, stop, general)
+            return
         if nd == 0 and data.taylor is not None:
             coef, mid, ihh, scaled = data.taylor
             _taylor_chunk(data.bp, coef, mid, ihh, scaled, data.aexp, u, left_side, out,
