@@ -298,7 +298,7 @@ class CurveOperations:
                 )
 
     def _elevate_once(self) -> BSplineCurve:
-        from . import _kernels
+        from . import _elevate
 
         p = self._degree
         data = self._eval_data()
@@ -309,13 +309,13 @@ class CurveOperations:
             tau2 = np.repeat(d, m + 1)
             n2 = tau2.size - int(m[0] + 1)
             ext2 = _knots.periodic_extension(tau2, p + 1, n2)
-            hom = _kernels.elevate_once(self._op_hom(), self._knots, p, data["bp"],
+            hom = _elevate.elevate_once(self._op_hom(), self._knots, p, data["bp"],
                                         data["bpidx"], ext2, n2, self.period or 0.0)
             return self._closed_from_hom(hom, tau2, p + 1)
         d, m = _knots.multiplicities(self._knots)
         k2 = np.repeat(d, m + 1)
         n2 = k2.size - p - 2
-        hom = _kernels.elevate_once(self._op_hom(), self._knots, p, data["bp"], data["bpidx"],
+        hom = _elevate.elevate_once(self._op_hom(), self._knots, p, data["bp"], data["bpidx"],
                                     k2, n2)
         return self._from_hom(hom, k2, p + 1)
 

@@ -264,6 +264,31 @@ def _prepare_spans(knots, bpidx, ctrl, wts, p, K, kexp, loc, aexp, texp, origin)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
+def _prepare_poly(knots, bpidx, ctrl, p, K, kexp, loc, aexp, texp):
+    """:func:`_prepare_spans` for a polynomial curve (origin zero), compiled on its
+    own: the first evaluation of a polynomial curve compiles no rational code."""
+    dim = ctrl.shape[1]
+    for i in range(bpidx.shape[0]):
+        s = bpidx[i]
+        o = s - p
+        e = math.frexp(knots[s + 1] - knots[s])[1]
+        texp[i] = e + kexp
+        for c in range(dim):
+            pmax = 0.0
+            for r in range(p + 1):
+                pmax = max(pmax, abs(ctrl[o + r, c]))
+            a = math.frexp(pmax)[1]
+            aexp[i, c] = a
+            for r in range(p + 1):
+                loc[i, 0, r, c] = math.ldexp(ctrl[o + r, c], -a)
+        for k in range(1, K + 1):
+            for r in range(p - k + 1):
+                inv = 1.0 / math.ldexp(knots[s + r + 1] - knots[s - p + r + k], -e)
+                for c in range(dim):
+                    loc[i, k, r, c] = (loc[i, k - 1, r + 1, c] - loc[i, k - 1, r, c]) * inv
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def _active_weight_exponent(wts, o, p, nvals):
     """Exponent of the largest N_r w_r among the basis functions active at the point."""
     best = -(1 << 30)
@@ -362,18 +387,6 @@ def _eval_chunk(knots, bp, bpidx, p, loc, fac, big, aexp, texp, origin, uscale, 
                     _add_origin(out, j, c, acc, origin[hint, c], aexp[hint, c])
             continue
         _triangle_inv(knots, p, span, x, inv, hint, ndu, lft, rgt)
-        if not rational and not b:  # the common case: straight into out
-            for k in range(kd + 1):
-                q = p - k
-                for c in range(dim):
-                    acc = 0.0
-                    for r in range(q + 1):
-                        acc += ndu[r, q] * loc[hint, k, r, c]
-                    out[j, k, c] = acc * falling[k] * fac[hint, k, c]
-            for k in range(kd + 1, nd + 1):
-                for c in range(dim):
-                    out[j, k, c] = 0.0
-            continue
         _combine(ndu, loc, hint, kd, p, falling, hd)
         if rational and not hd[0, dim] >= TINY_WEIGHT:
             for r in range(p + 1):
@@ -406,6 +419,41 @@ def _eval_chunk(knots, bp, bpidx, p, loc, fac, big, aexp, texp, origin, uscale, 
         if rational:
             for c in range(dim):
                 _add_origin(out, j, c, sc[0, c], origin[hint, c], aexp[hint, c])
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _poly_chunk(knots, bp, bpidx, p, loc, fac, big, aexp, texp, inv, u, nd, left_side, out,
+                start, stop):
+    """:func:`_eval_chunk` for polynomial curves only: a kernel of its own, so the
+    first evaluation compiles a fraction of the code (rational curves need the
+    quotient rule and the weights' rescaling)."""
+    dim = out.shape[2]
+    kd = min(nd, p)
+    ndu = np.empty((p + 1, p + 1))
+    lft = np.empty(p + 1)
+    rgt = np.empty(p + 1)
+    falling = np.ones(kd + 1)
+    for k in range(1, kd + 1):
+        falling[k] = falling[k - 1] * (p - k + 1)
+    hint = 0
+    for j in range(start, stop):
+        x = u[j]
+        hint = _span_search(bp, x, hint, left_side)
+        _triangle_inv(knots, p, bpidx[hint], x, inv, hint, ndu, lft, rgt)
+        b = big[hint]
+        for k in range(kd + 1):
+            q = p - k
+            for c in range(dim):
+                acc = 0.0
+                for r in range(q + 1):
+                    acc += ndu[r, q] * loc[hint, k, r, c]
+                if b:
+                    _put_ldexp(out, j, k, c, acc * falling[k], aexp[hint, c] - k * texp[hint])
+                else:
+                    out[j, k, c] = acc * falling[k] * fac[hint, k, c]
+        for k in range(kd + 1, nd + 1):  # above the degree of a polynomial: exact zeros
+            for c in range(dim):
+                out[j, k, c] = 0.0
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
@@ -513,7 +561,16 @@ class SpanData(NamedTuple):
         return int(self.loc.shape[1]) - 1
 
 
-_NO_WEIGHTS = np.empty(0)
+def _ro(a: np.ndarray) -> np.ndarray:
+    """A read-only C-contiguous float view of ``a``: every array the kernels read
+    has one numba type, so a kernel compiles (or loads from the cache) once
+    whether the caller's array was writable or not."""
+    v = np.ascontiguousarray(a).view()
+    v.flags.writeable = False
+    return v
+
+
+_NO_WEIGHTS = _ro(np.empty(0))
 
 
 def prepare_spans(knots, bp, bpidx, ctrl, weights, degree, order) -> SpanData:
@@ -535,9 +592,14 @@ def prepare_spans(knots, bp, bpidx, ctrl, weights, degree, order) -> SpanData:
     aexp = np.zeros((n_sp, dim), dtype=np.int64)
     texp = np.zeros(n_sp, dtype=np.int64)
     origin = np.zeros((n_sp, dim))
-    wts = _NO_WEIGHTS if weights is None else weights
-    knots = np.ascontiguousarray(knots, dtype=np.float64)
-    _prepare_spans(knots, bpidx, ctrl, wts, p, K, kexp, loc, aexp, texp, origin)
+    wts = _NO_WEIGHTS if weights is None else _ro(weights)
+    knots = _ro(np.asarray(knots, dtype=np.float64))
+    ctrl = _ro(ctrl)
+    bpidx = _ro(bpidx)
+    if weights is None:
+        _prepare_poly(knots, bpidx, ctrl, p, K, kexp, loc, aexp, texp)
+    else:
+        _prepare_spans(knots, bpidx, ctrl, wts, p, K, kexp, loc, aexp, texp, origin)
     expo = aexp[:, None, :] - np.arange(K + 1)[None, :, None] * texp[:, None, None]
     ok = (expo >= -1074) & (expo <= 1023)
     fac = np.ldexp(1.0, np.where(ok, expo, 0))
@@ -566,7 +628,7 @@ def prepare_spans(knots, bp, bpidx, ctrl, weights, degree, order) -> SpanData:
 
         if p <= _bernstein.BERNSTEIN_MAX_DEGREE:
             bern = _bernstein.bezier_points(knots, bpidx, p, loc, big)
-    return SpanData(knots, np.ascontiguousarray(bp), bpidx, p, loc, fac, big, aexp, texp,
+    return SpanData(knots, _ro(bp), bpidx, p, loc, fac, big, aexp, texp,
                     origin, uscale, taylor, ctrl, wts, kexp, inv, bern)
 
 
@@ -636,9 +698,10 @@ def evaluate(data: SpanData, u: np.ndarray, nd: int, left_side: bool) -> np.ndar
     binom = binomials(nd, data.degree) if rational and nd > 0 else _NO_BINOM
     if data.uscale != 1.0:  # knots beyond 2^1000: parameters in the knots' scaled units
         u = u * data.uscale
+    u = _ro(u)
 
     def general(idx: np.ndarray) -> None:  # points the Bernstein form leaves to this kernel
-        sub = np.ascontiguousarray(u[idx])
+        sub = _ro(u[idx])
         tmp = np.empty((idx.size, 1, dim))
         _eval_chunk(data.knots, data.bp, data.bpidx, data.degree, data.loc, data.fac,
                     data.big, data.aexp, data.texp, data.origin, data.uscale, data.ctrl,
@@ -656,6 +719,11 @@ def evaluate(data: SpanData, u: np.ndarray, nd: int, left_side: bool) -> np.ndar
             _taylor_chunk(data.bp, coef, mid, ihh, scaled, data.aexp, u, left_side, out,
                           start, stop)
             return
+        if not rational:
+            _poly_chunk(data.knots, data.bp, data.bpidx, data.degree, data.loc, data.fac,
+                        data.big, data.aexp, data.texp, data.inv, u, nd, left_side, out,
+                        start, stop)
+            return
         _eval_chunk(data.knots, data.bp, data.bpidx, data.degree, data.loc, data.fac,
                     data.big, data.aexp, data.texp, data.origin, data.uscale, data.ctrl,
                     data.wts, data.kexp, data.inv, u, nd, left_side, binom, out, start, stop)
@@ -668,86 +736,4 @@ def evaluate(data: SpanData, u: np.ndarray, nd: int, left_side: bool) -> np.ndar
     futures = [_pool().submit(run, int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:])]
     for f in futures:
         f.result()
-    return out
-
-
-@nb.njit(cache=True, nogil=True, error_model="numpy")
-def _elevate_once(hom, knots, p, bp, bpidx, new_knots, n_new, period, out):
-    """Control points of the degree p + 1 form of a curve, by blossoming.
-
-    The elevated curve's blossom is the symmetric average
-    F(v_1..v_q) = (1/q) sum_r f(v_1..v_r-1, v_r+1..v_q), q = p + 1, and its
-    control point j is F at the new knots new_knots[j+1 .. j+q].  f is the
-    original piece's blossom (de Boor's algorithm with one argument per
-    level) on the original span inside the new basis function's support
-    that the arguments reach least beyond (in units of its width): every step
-    is a convex combination or a mild extrapolation, never a division by a
-    small knot difference.  For a closed curve (period > 0) spans of neighbouring
-    periods count too, with the arguments shifted back.
-    """
-    q = p + 1
-    dim = hom.shape[1]
-    d = np.empty((p + 1, dim))
-    sub = np.empty(p)
-    args = np.empty(q)
-    nspan = bp.shape[0] - 1
-    for j in range(n_new):
-        lo = new_knots[j]
-        hi = new_knots[j + q + 1]
-        best = -1
-        best_score = np.inf
-        best_shift = 0.0
-        kmin = -1 if period > 0 else 0
-        kmax = 1 if period > 0 else 0
-        for k in range(kmin, kmax + 1):
-            sh = k * period
-            i0 = np.searchsorted(bp, lo - sh)
-            for i in range(max(i0 - 1, 0), nspan):
-                a0 = bp[i] + sh
-                a1 = bp[i + 1] + sh
-                if a0 > hi:
-                    break
-                if a0 >= lo and a1 <= hi:
-                    # how far the arguments reach beyond the span, in span widths:
-                    # the blossom's extrapolation (and error) grows with it
-                    mid = 0.5 * (a0 + a1)
-                    reach = 0.0
-                    for r in range(q):
-                        reach = max(reach, abs(new_knots[j + 1 + r] - mid))
-                    score = reach / (a1 - a0)
-                    if score < best_score:
-                        best = i
-                        best_score = score
-                        best_shift = sh
-        span = bpidx[best]
-        for r in range(q):
-            args[r] = new_knots[j + 1 + r] - best_shift
-        for c in range(dim):
-            out[j, c] = 0.0
-        for omit in range(q):
-            m = 0
-            for r in range(q):
-                if r != omit:
-                    sub[m] = args[r]
-                    m += 1
-            for i in range(p + 1):
-                for c in range(dim):
-                    d[i, c] = hom[span - p + i, c]
-            for r in range(1, p + 1):
-                for i in range(p, r - 1, -1):
-                    ii = span - p + i
-                    alpha = (sub[r - 1] - knots[ii]) / (knots[ii + p + 1 - r] - knots[ii])
-                    for c in range(dim):
-                        d[i, c] = (1.0 - alpha) * d[i - 1, c] + alpha * d[i, c]
-            for c in range(dim):
-                out[j, c] += d[p, c]
-        for c in range(dim):
-            out[j, c] /= q
-
-
-def elevate_once(hom, knots, degree, bp, bpidx, new_knots, n_new, period=0.0):
-    """Homogeneous control points on ``new_knots`` of degree ``degree + 1``."""
-    out = np.empty((n_new, hom.shape[1]))
-    _elevate_once(hom, knots, degree, bp, bpidx, np.ascontiguousarray(new_knots), n_new,
-                  float(period), out)
     return out
