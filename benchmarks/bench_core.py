@@ -8,7 +8,8 @@ Cases (issue 2): a 3D cubic with 1000 control points on clamped uniform knots
 at 1,000,000 sorted parameters (evaluation target ratio <= 0.3; derivatives
 0..2 in one call vs scipy's three calls, target <= 0.5); a rational cubic;
 degree 7; unsorted parameters; 100 parameters per call (small-call overhead);
-the first call on a cold JIT cache, in a fresh process; and, side by side, the
+the first call in a fresh process on an empty and on a warm numba cache (wall and
+CPU time); and, side by side, the
 per-span power-basis (Horner) form splinecad used before
 (``benchmarks/_power_basis.py``, replaced for accuracy: see
 ``benchmarks/bench_accuracy.py``).
@@ -39,21 +40,30 @@ def _agree(a: np.ndarray, b: np.ndarray, scale: float, what: str) -> float:
     return err
 
 
-def cold_start_seconds() -> float:
-    """First evaluation in a fresh process with an empty numba cache."""
+def cold_start_seconds() -> tuple[float, float, float, float]:
+    """First evaluation in a fresh process: (wall, CPU) seconds with an empty numba
+    cache, then (wall, CPU) in a second fresh process reusing the cache it wrote.
+
+    CPU time (all threads of the child) is what the first call costs on an idle
+    machine; wall time on a loaded one can be many times more.
+    """
     code = (
-        "import time, numpy as np\n"
+        "import resource, time, numpy as np\n"
         "t0 = time.perf_counter()\n"
         "from splinecad import BSplineCurve, knots\n"
         "c = BSplineCurve(np.random.rand(1000, 3), knots.clamped_uniform(1000, 3), 3)\n"
         "c(np.linspace(0, 1, 1_000_000)); c.derivatives(np.linspace(0, 1, 1000), 2)\n"
-        "print(time.perf_counter() - t0)\n"
+        "r = resource.getrusage(resource.RUSAGE_SELF)\n"
+        "print(time.perf_counter() - t0, r.ru_utime + r.ru_stime)\n"
     )
+    runs: list[float] = []
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache)
-        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                             text=True, check=True)
-    return float(out.stdout.strip().splitlines()[-1])
+        for _ in range(2):  # empty cache, then warm cache
+            out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                                 text=True, check=True)
+            runs += [float(x) for x in out.stdout.strip().splitlines()[-1].split()]
+    return runs[0], runs[1], runs[2], runs[3]
 
 
 def main() -> list[dict[str, object]]:
@@ -112,16 +122,18 @@ def main() -> list[dict[str, object]]:
     small = rng.random(100)
     case("cubic, 100 per call", lambda: cub(small), lambda: sp(small), size, repeats=200)
 
-    cold = cold_start_seconds()
+    cold, cold_cpu, warm, warm_cpu = cold_start_seconds()
     print(f"{'case':28s} {'splinecad ms':>13s} {'scipy ms':>10s} {'ratio':>7s} {'target':>7s}"
           f" {'max rel err':>12s}")
     for r in rows:
         tgt = "" if r["target"] is None else f"<={r['target']}"
         print(f"{r['case']:28s} {r['splinecad_ms']:13.3f} {r['scipy_ms']:10.3f}"
               f" {r['ratio']:7.3f} {tgt:>7s} {r['max_rel_err']:12.1e}")
-    print(f"cold start (fresh process, empty JIT cache, first eval + derivatives): {cold:.2f} s"
-          " (target < 5 s)")
-    rows.append(dict(case="cold start", seconds=cold, target=5.0))
+    print(f"cold start (fresh process, first eval + derivatives): empty numba cache {cold:.2f} s"
+          f" wall, {cold_cpu:.2f} s CPU (target < 5 s); warm cache {warm:.2f} s wall,"
+          f" {warm_cpu:.2f} s CPU")
+    rows.append(dict(case="cold start", seconds=cold, cpu_seconds=cold_cpu, target=5.0))
+    rows.append(dict(case="warm-cache start", seconds=warm, cpu_seconds=warm_cpu))
     return rows
 
 
