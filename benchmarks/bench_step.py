@@ -23,6 +23,12 @@ eight sessions at once), so wall times are several times what an idle machine gi
   all (``/usr/bin/time -v``: user 18.5 s + system 0.9 s, workers included), i.e. under
   10 s per core -- within the 30 s target on 2 idle cores; 2 min 54 s wall at 11% CPU
   share under that load;
+- re-measured 2026-12-15 12:08 UTC after the reference-type check (splinecad/step_types.py)
+  and the naming of every trj4 curve (the 185 quasi-uniform curves now get the file-quality
+  verdicts too): ``/usr/bin/time -v splinecad validate ../shared/corpus/step --no-pictures``
+  under a load average of 18.6-21.4: 1197 curves, exit 0, 6 min 11 s wall, 17.6 s of CPU
+  (user 16.4 s + system 1.2 s, workers included), i.e. under the 30 s target on 2 idle cores;
+  the per-file growth model above was not re-fitted at this load;
 - warm worker: a tiny file costs 84 ms through the worker vs 120 ms in-process (no
   measurable isolation overhead; the target is < 0.2 s per file).
 """
