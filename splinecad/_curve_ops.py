@@ -309,8 +309,21 @@ class CurveOperations:
             tau2 = np.repeat(d, m + 1)
             n2 = tau2.size - int(m[0] + 1)
             ext2 = _knots.periodic_extension(tau2, p + 1, n2)
-            hom = _kernels.elevate_once(self._op_hom(), self._knots, p, data["bp"],
-                                        data["bpidx"], ext2, n2, self.period or 0.0)
+            # the curve as an open B-spline on a wider periodic extension of its knots: the
+            # new knots outside the domain are then knots of it (the same floats
+            # tau[r] + q * period), so no span is shifted by a period, which need not be
+            # exact in floating point (a seam at -1 with a period of 5e16)
+            n = self._n_cyclic
+            wide = 2 * p + 2
+            big = _knots.periodic_extension(tau, wide, n)
+            n_big = big.size - p - 1
+            hom_big = self._op_hom()[(np.arange(n_big) - wide + p) % n]
+            dom = big[p: n_big + 1]
+            starts = np.flatnonzero(np.diff(dom) > 0)
+            bp = np.ascontiguousarray(np.concatenate([dom[starts], dom[-1:]]))
+            bpidx = np.ascontiguousarray((starts + p).astype(np.int64))
+            hom = _kernels.elevate_once(np.ascontiguousarray(hom_big), big, p, bp, bpidx,
+                                        ext2, n2)
             return self._closed_from_hom(hom, tau2, p + 1)
         d, m = _knots.multiplicities(self._knots)
         k2 = np.repeat(d, m + 1)

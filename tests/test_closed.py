@@ -216,17 +216,44 @@ def sample(curve: BSplineCurve, count: int = 20) -> np.ndarray:
 
 def test_elevate_degree_with_an_inexact_seam_never_moves_the_curve():
     # seam -1 and a period of 5e16: -1 + period == period in floats; elevating twice moved
-    # the curve by 12.6 (size 2).  Now: exact where it can be, else a SplineError
-    from splinecad.errors import SplineError
-
+    # the curve by 12.6 (size 2), then it was refused; now it is computed (the kernel no
+    # longer shifts spans by the inexact period)
     P = np.random.default_rng(0).uniform(-1, 1, (7, 1))
     for s in (1e3, 1e16, 1e20):
         c = BSplineCurve.closed(P, 3, knots=[-1, -1, s, s, 2 * s, 3 * s, 4 * s, 5 * s, 5 * s])
         t = np.linspace(*c.domain, 400)[:-1]
         for times in (1, 2, 3):
-            try:
-                e = c.elevate_degree(times)
-            except SplineError as exc:
-                assert s > 1e3 and "not exactly one period" in str(exc)
-                continue
+            e = c.elevate_degree(times)
+            assert e.is_periodic and e.degree == 3 + times
             assert np.abs(e(t) - c(t)).max() <= 1e-14
+
+
+@pytest.mark.parametrize("degree", [1, 2, 3, 5])
+@pytest.mark.parametrize("rational", [False, True])
+def test_elevate_degree_closed_inexact_seams_random(degree, rational):
+    # random knots whose seam is not a period apart in floats (seam far from 0 relative to
+    # nothing, period huge): the elevated curve is the same curve, to the rounding of its
+    # control points, on the whole period and at the seam from both sides
+    rng = np.random.default_rng(100 + degree + 7 * rational)
+    checked = 0
+    for _ in range(12):
+        n = degree + int(rng.integers(1, 5))
+        period = 10.0 ** rng.uniform(15, 300)
+        seam = float(rng.uniform(-3, 3))
+        inner = np.sort(rng.uniform(0.05, 0.95, n - 1)) * period + seam
+        tau = np.concatenate([[seam], inner, [seam + period]])
+        if tau[0] + (tau[-1] - tau[0]) == tau[-1] and tau[-1] - (tau[-1] - tau[0]) == tau[0]:
+            continue
+        P = rng.uniform(-1, 1, (n, 2))
+        w = rng.uniform(0.5, 2, n) if rational else None
+        c = BSplineCurve.closed(P, degree, knots=tau, weights=w)
+        a, b = c.domain
+        t = np.concatenate([np.linspace(a, b, 97), c.knots[degree: -degree]])
+        t = t[(t >= a) & (t <= b)]
+        for times in (1, 2):
+            e = c.elevate_degree(times)
+            for side in ("left", "right"):
+                dev = np.abs(e.derivatives(t, 0, side=side) - c.derivatives(t, 0, side=side)).max()
+                assert dev <= 1e-13, (tau, times, side, dev)
+        checked += 1
+    assert checked >= 6
