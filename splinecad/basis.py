@@ -66,7 +66,7 @@ def cox_de_boor(knots: ArrayLike, i: int, degree: int, t: float, *,
     karr = as_float_array(knots, "knots", ndim=1)
     check_increasing(karr, "knots", KnotVectorError, strict=False)
     k = [float(x) for x in karr]
-    p = as_count(degree, "degree")
+    p = as_degree(degree)
     i = as_count(i, "i", minimum=-(1 << 63))  # its range is checked below, against the knots
     x = as_real(t, "t")
     if side not in ("right", "left"):

@@ -56,6 +56,8 @@ TENSION_RANGE = (-1.0, 1.0)
 
 def _as_tension(tension: float) -> float:
     try:
+        if isinstance(tension, (str, bytes, bool, np.bool_)):
+            raise TypeError  # float('0.5') would accept a string
         c = float(tension)
     except (TypeError, ValueError):
         raise TensionError(f"tension must be a number, got {tension!r}") from None

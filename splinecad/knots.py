@@ -321,6 +321,7 @@ def greville(knots: ArrayLike, degree: int) -> FloatArray:
     n = k.size - p - 1
     if n < 1:
         raise KnotVectorError(f"knots too short for degree {p}: {k.size} entries")
+    check_increasing(k, "knots", KnotVectorError, strict=False)
     window = np.lib.stride_tricks.sliding_window_view(k[1: n + p], p)
     first = window[:, 0]
     g = first + (window - first[:, None]).sum(axis=1) / p

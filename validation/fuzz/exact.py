@@ -94,7 +94,9 @@ def _de_boor(kn: list[Any], pts: list[list[Any]], q: int, s: int, u: Any) -> lis
             i = j + s - q
             den = kn[i + q - r + 1] - kn[i]
             al = (u - kn[i]) / den if den else MPF(0)
-            d[j] = [x + al * (y - x) for x, y in zip(d[j - 1], d[j])]
+            # the convex form is exact at al = 0 and al = 1: x + al (y - x) loses a y that
+            # is more than 2^-256 below x (weights 1e129 and 1e-156: the value at the knot)
+            d[j] = [(1 - al) * x + al * y for x, y in zip(d[j - 1], d[j])]
     return d[q]
 
 
@@ -221,11 +223,14 @@ def compare(computed: np.ndarray, ref: Reference) -> tuple[str | None, float, in
                     return "nonfinite", float("inf"), k, c
                 if np.isnan(x):
                     return "nan-overflow", float("inf"), k, c
-                if (x > 0) != (v > 0):
+                # the sign of an overflow is wrong only where the conditioning decides it
+                # (the bound below |v|); a bound beyond |v| leaves even the sign open
+                if (x > 0) != (v > 0) and b < abs(v):
                     return "wrong", float("inf"), k, c
                 continue
-            if not representable:
-                return "wrong", float("inf"), k, c
+            # a finite result for an exact value beyond the float range is judged by its
+            # error like any other: it is wrong only when the bound (the conditioning)
+            # does not cover the distance (a bound beyond the float range covers any float)
             err = abs(MPF(x) - v)
             # the final rounding to float64 is always allowed
             allowed = b + abs(v) * EPS + TINY_SUB
