@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["norm", "box_diagonal", "magnitude", "exponent", "MAX_FLOAT"]
+__all__ = ["norm", "vector_norm", "box_diagonal", "rescaled", "magnitude", "exponent", "MAX_FLOAT"]
 
 FloatArray = NDArray[np.float64]
 
@@ -67,6 +67,27 @@ def norm(x: ArrayLike, axis: int = -1) -> Any:
     return np.hypot.reduce(arr, axis=axis)
 
 
+def vector_norm(x: ArrayLike, axis: int | None = None, keepdims: bool = False) -> Any:
+    """``np.linalg.norm(x, axis, keepdims=keepdims)`` for vectors, without over- or underflow.
+
+    With ``axis=None`` the norm of all entries (as NumPy's for 1-D input and
+    Frobenius for 2-D); otherwise the Euclidean norm along ``axis``.
+
+    Examples
+    --------
+    >>> float(vector_norm([3e200, 4e200])), float(vector_norm([[3e-200], [4e-200]]))
+    (5e+200, 5e-200)
+    >>> vector_norm([[3e200, 4e200], [0.0, 1.0]], axis=1, keepdims=True).tolist()
+    [[5e+200], [1.0]]
+    """
+    arr = np.asarray(x, dtype=np.float64)
+    if axis is None:
+        out = norm(arr.reshape(-1))
+        return np.reshape(out, (1,) * arr.ndim) if keepdims else out
+    out = norm(arr, axis=axis)
+    return np.expand_dims(out, axis) if keepdims else out
+
+
 def box_diagonal(points: ArrayLike) -> float:
     """Diagonal of the bounding box of ``points`` (n, dim), saturating at :data:`MAX_FLOAT`.
 
@@ -88,6 +109,47 @@ def box_diagonal(points: ArrayLike) -> float:
     if np.isnan(d):
         return d
     return min(d, MAX_FLOAT)
+
+
+#: Curves whose control points reach beyond 2**RESCALE_EXPONENT (about 1e77) or stay
+#: below 2**-RESCALE_EXPONENT are measured (length, closest point) on a rescaled copy.
+RESCALE_EXPONENT = 256
+
+
+def rescaled(curve: Any) -> tuple[Any, int]:
+    """``(copy, e)``: the curve with its control points times ``2**-e``, exactly.
+
+    ``e`` is 0 (and the copy the curve itself) for control points between
+    ``2**-RESCALE_EXPONENT`` and ``2**RESCALE_EXPONENT``; otherwise the copy's
+    largest coordinate is about 1, so squares of its coordinates, distances and
+    speeds neither overflow nor underflow.  Lengths and distances of the copy
+    times ``2**e`` are the curve's (the weights and knots are unchanged).
+
+    Examples
+    --------
+    >>> from splinecad import BSplineCurve
+    >>> c = BSplineCurve([[0.0, 0.0], [3e200, 4e200]], [0, 0, 1, 1], 1)
+    >>> small, e = rescaled(c)
+    >>> float(np.ldexp(small.length(), e)) == c.length() == 5e200
+    True
+    """
+    ctrl = curve.periodic_control_points if curve.is_periodic else curve.control_points
+    e = exponent(ctrl)
+    if -RESCALE_EXPONENT <= e <= RESCALE_EXPONENT:
+        return curve, 0
+    got = curve._cache.get("rescaled")
+    if got is None:
+        from .bspline import BSplineCurve
+
+        small = np.ldexp(ctrl, -e)
+        if curve.is_periodic:
+            copy = BSplineCurve.closed(small, curve.degree, knots=curve.periodic_knots,
+                                       weights=curve.periodic_weights)
+        else:
+            copy = BSplineCurve(small, curve.knots, curve.degree, weights=curve.weights)
+        got = (copy, e)
+        curve._cache["rescaled"] = got
+    return got[0], int(got[1])
 
 
 def magnitude(points: ArrayLike) -> float:

@@ -35,9 +35,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._inputs import as_degree, as_float_array
+from ._inputs import as_degree, as_float_array, fmt
+from ._scale import exponent
 from .bspline import BSplineCurve
-from .errors import DimensionError, InterpolationError, ParameterError, TangentError
+from .errors import (
+    DimensionError,
+    InterpolationError,
+    KnotVectorError,
+    ParameterError,
+    TangentError,
+)
 
 __all__ = ["interpolate_curve"]
 
@@ -181,21 +188,41 @@ def _open(pts: FloatArray, u: FloatArray, p: int, idx: NDArray[np.intp],
 def _closed(pts: FloatArray, u: FloatArray, p: int) -> BSplineCurve:
     from scipy.linalg import solve
 
+    from .knots import check_extension
+
     n = pts.shape[0]
-    period = u[-1] - u[0]
+    with np.errstate(over="ignore"):  # beyond the float range: refused below
+        period = u[-1] - u[0]
     if p % 2 == 1:
         tau = u.copy()
     else:
-        mid = 0.5 * (u[:-1] + u[1:])
-        tau = np.append(mid, mid[0] + period)
+        mid = 0.5 * u[:-1] + 0.5 * u[1:]  # halves first: no overflow near 1e308
+        with np.errstate(over="ignore"):
+            tau = np.append(mid, mid[0] + period)
+    try:  # the closed curve's knots one period away must exist and repeat the period's
+        check_extension(tau, p, n, name="parameters")
+    except KnotVectorError as exc:
+        raise ParameterError(str(exc)) from None
     # the cyclic collocation matrix: the closed curve with the identity as control points
     unit = BSplineCurve.closed(np.eye(n), p, knots=tau)
     a, b = unit.domain
     x = a + np.mod(u[:-1] - a, period)
     x[x >= b] = a
     mat = unit(x)
+    # solved for the points times an exact power of two (the system is linear in them):
+    # coordinates near 1e308 or 1e-308 neither overflow nor lose bits on the way
+    f = exponent(pts)
     try:
-        ctrl = solve(mat, pts)
+        ctrl = solve(mat, np.ldexp(pts, -f))
     except np.linalg.LinAlgError as exc:
         raise InterpolationError(f"the closed interpolation system is singular ({exc})") from None
+    with np.errstate(over="ignore"):
+        ctrl = np.ldexp(ctrl, f)
+    if not np.isfinite(ctrl).all():
+        i = np.unravel_index(int(np.argmax(~np.isfinite(ctrl))), ctrl.shape)
+        raise InterpolationError(
+            f"the closed curve through these points needs control points beyond the float"
+            f" range (control_points[{i[0]}, {i[1]}] = {ctrl[i]!r}, the points reach"
+            f" {fmt(float(np.abs(pts).max()))}): it cannot be represented; scale the points down"
+        )
     return BSplineCurve.closed(ctrl, p, knots=tau)

@@ -46,6 +46,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _ops
 from ._inputs import as_float_array
+from ._scale import rescaled
 from .errors import DimensionError, SplineError
 
 if TYPE_CHECKING:
@@ -59,6 +60,11 @@ Side = Literal["right", "left"]
 _EPS = float(np.finfo(float).eps)
 #: A derivative vanishes below this many ulps of its hodograph's control points.
 _VANISH = 256.0
+
+
+def _unscaled(values: FloatArray, e: int) -> FloatArray:
+    """``values * 2**e`` exactly (saturating to inf), keeping the array's shape."""
+    return np.asarray(np.ldexp(values, e)).reshape(np.shape(values))
 
 
 def _check_side(side: str) -> None:
@@ -153,6 +159,9 @@ def tangent(curve: BSplineCurve, t: ArrayLike, *, side: Side = "right") -> Float
            [ 1.,  0.]])
     """
     _check_side(side)
+    small, e = rescaled(curve)  # coordinates near 1e200 or 1e-200: an exact rescaling
+    if e:
+        return tangent(small, t, side=side)
     u = as_float_array(t, "t")
     shape = u.shape
     flat = u.ravel()
@@ -195,6 +204,9 @@ def curvature(curve: BSplineCurve, t: ArrayLike, *, side: Side = "right") -> Flo
     1.0
     """
     _check_side(side)
+    small, e = rescaled(curve)  # curvature scales as 1 / length
+    if e:
+        return _unscaled(curvature(small, t, side=side), -e)
     u = as_float_array(t, "t")
     shape = u.shape
     flat = u.ravel()
@@ -278,6 +290,9 @@ def torsion(curve: BSplineCurve, t: ArrayLike, *, side: Side = "right") -> Float
     """
     _check_side(side)
     _check_dim(curve, "torsion")
+    small, e = rescaled(curve)  # torsion scales as 1 / length
+    if e:
+        return _unscaled(torsion(small, t, side=side), -e)
     u = as_float_array(t, "t")
     shape = u.shape
     flat = u.ravel()
@@ -337,6 +352,9 @@ def frame(curve: BSplineCurve, t: ArrayLike, *, kind: Literal["frenet", "rmf"] =
     _check_dim(curve, "frame")
     if kind not in ("frenet", "rmf"):
         raise SplineError(f"kind must be 'frenet' or 'rmf', got {kind!r}")
+    small, e = rescaled(curve)  # unit vectors: the same on an exactly rescaled copy
+    if e:
+        return frame(small, t, kind=kind, side=side, initial_normal=initial_normal)
     u = as_float_array(t, "t")
     shape = u.shape
     flat = u.ravel()

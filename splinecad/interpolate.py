@@ -144,7 +144,15 @@ def point_parameters(points: ArrayLike, method: ParameterMethod | ArrayLike = "c
 def _parameters(pts: FloatArray, diffs: FloatArray, method: ParameterMethod | ArrayLike,
                 closed: bool) -> FloatArray:
     count = pts.shape[0] + (1 if closed else 0)
-    chords = _chord_lengths(diffs, pts, closed)
+    with np.errstate(over="ignore", invalid="ignore"):
+        chords = _chord_lengths(diffs, pts, closed)
+    if not np.isfinite(chords).all() and np.isfinite(pts).all():
+        # chords of finite points beyond the float range (coordinates near 1e308): the
+        # chords of the points times an exact power of two, which scales every chord
+        # alike (as the parameters are scaled where their sum overflows)
+        shrink = 2 + int(np.ceil(0.5 * np.log2(max(pts.shape[1], 1))))
+        diffs = _differences(np.ldexp(np.ascontiguousarray(pts.T), -shrink), closed)
+        chords = _chord_lengths(diffs, pts, closed)
     if isinstance(method, str):
         if method == "uniform":
             return np.arange(count, dtype=np.float64)
@@ -164,6 +172,10 @@ def _parameters(pts: FloatArray, diffs: FloatArray, method: ParameterMethod | Ar
         if not (np.isfinite(out[-1]) and steps.min() >= MIN_GAP):
             # lengths beyond the float range (or below MIN_GAP): one exact power of two
             np.cumsum(np.ldexp(steps, -exponent(steps)), out=out[1:])
+        if closed and out[-1] > 0.25 * np.finfo(float).max:
+            # a closed curve needs knots up to two periods away: parameters this close to
+            # the float range are scaled by 1/4 (exactly) so that they exist
+            out = np.ldexp(out, -2)
         flat = np.flatnonzero(np.diff(out) <= 0)
         if flat.size:
             i = int(flat[0])

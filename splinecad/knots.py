@@ -408,7 +408,18 @@ def check_extension(period_knots: FloatArray, degree: int, n_control: int, *,
     breaks that, and the curve would not be the one described.
     """
     p, n, tau = degree, n_control, period_knots
-    ext = periodic_extension(tau, p, n)
+    with np.errstate(over="ignore", invalid="ignore"):
+        period = tau[-1] - tau[0]
+        ext = periodic_extension(tau, p, n)
+    if not (np.isfinite(period) and np.isfinite(ext).all()):
+        where = "the period itself" if not np.isfinite(period) else (
+            f"the knots one period beyond the seam (e.g. {fmt(tau[-1])} + {fmt(period)})")
+        raise KnotVectorError(
+            f"{name}: a closed curve on [{fmt(tau[0])}, {fmt(tau[-1])}] needs knots a period"
+            f" beyond each end, and {where} exceeds the largest float"
+            f" {fmt(float(np.finfo(float).max))}: the closed curve cannot be represented in"
+            " floating point; scale the knots (parameters) down, e.g. to [0, 1]"
+        )
     r = np.mod(np.arange(n + 2 * p) - p, n)
     want = np.diff(tau)[r] > 0
     got = np.diff(ext)

@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._inputs import as_count, as_float_array, fmt
+from ._scale import rescaled, vector_norm
 from .errors import DomainError, SplineError
 
 if TYPE_CHECKING:
@@ -59,7 +60,7 @@ _MIN_SAMPLES = 8
 
 def _speed(curve: BSplineCurve, u: FloatArray) -> FloatArray:
     d = curve.derivatives(u, 1)
-    return np.asarray(np.linalg.norm(d[..., 1, :], axis=-1), dtype=np.float64)
+    return np.asarray(vector_norm(d[..., 1, :], axis=-1), dtype=np.float64)
 
 
 def _gauss(curve: BSplineCurve, lo: FloatArray, hi: FloatArray) -> FloatArray:
@@ -236,6 +237,10 @@ def curve_length(curve: BSplineCurve, t0: ArrayLike | None = None,
     >>> line.length(), line.length(0.5), line.length([0.0, 0.2], 0.6)
     (5.0, 2.5, array([3., 2.]))
     """
+    small, e = rescaled(curve)  # coordinates near 1e200 or 1e-200: an exact rescaling
+    if e:
+        out = curve_length(small, t0, t1)
+        return np.ldexp(out, e) if isinstance(out, np.ndarray) else float(np.ldexp(out, e))
     a, b = curve.domain
     u0 = _check_parameters(curve, a if t0 is None else t0, "t0")
     u1 = _check_parameters(curve, b if t1 is None else t1, "t1")
@@ -299,6 +304,17 @@ def parameter_at_length(curve: BSplineCurve, s: ArrayLike) -> Any:
     >>> line.parameter_at_length([0.0, 2.5, 5.0])
     array([0., 1., 2.])
     """
+    small, e = rescaled(curve)  # coordinates near 1e200 or 1e-200: an exact rescaling
+    if e:
+        sv = as_float_array(s, "s")
+        try:
+            return parameter_at_length(small, np.ldexp(sv, -e))
+        except DomainError:
+            total = curve_length(curve)
+            bad = sv.min() if sv.min() < 0 else sv.max()
+            raise DomainError(
+                f"s = {fmt(bad)} lies outside [0, {fmt(total)}] (the curve's length)"
+            ) from None
     los, his, vals, cum = _partition(curve)
     total = float(cum[-1])
     sv = as_float_array(s, "s")

@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._inputs import as_float_array
+from ._scale import rescaled, vector_norm
 from .errors import DimensionError
 
 if TYPE_CHECKING:
@@ -98,6 +99,10 @@ def closest_point(curve: BSplineCurve, points: ArrayLike,
             f"points must have shape (..., {curve.dim}) for a curve of dim {curve.dim};"
             f" got shape {pts.shape}"
         )
+    small, e = rescaled(curve)  # coordinates near 1e200 or 1e-200: an exact rescaling
+    if e:
+        par, near, dist = closest_point(small, np.ldexp(pts, -e))
+        return par, np.ldexp(near, e), np.asarray(np.ldexp(dist, e))
     shape = pts.shape[:-1]
     q = pts.reshape(-1, curve.dim)
     u = _samples(curve)
@@ -108,7 +113,7 @@ def closest_point(curve: BSplineCurve, points: ArrayLike,
     for start in range(0, q.shape[0], chunk):
         par[start:start + chunk] = _chunk(curve, u, x, q[start:start + chunk])
     near = curve(par)
-    dist = np.linalg.norm(near - q, axis=-1)
+    dist = vector_norm(near - q, axis=-1)
     return par.reshape(shape), near.reshape(pts.shape), dist.reshape(shape)
 
 

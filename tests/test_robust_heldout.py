@@ -68,3 +68,106 @@ def test_compare_judges_an_overflowing_exact_value_by_its_bound() -> None:
     assert compare(np.array([[np.inf]]), tight)[0] == "wrong"
     assert compare(np.array([[-np.inf]]), tight)[0] is None
     assert compare(np.array([[np.nan]]), tight)[0] == "nan-overflow"
+
+
+# -- scales: the validation checks and the toolkit far from 1 ---------------------------
+def _scaled(curve: BSplineCurve, f: float) -> BSplineCurve:
+    if curve.is_periodic:
+        return BSplineCurve.closed(curve.periodic_control_points * f, curve.degree,
+                                   knots=curve.periodic_knots, weights=curve.periodic_weights)
+    return BSplineCurve(curve.control_points * f, curve.knots, curve.degree,
+                        weights=curve.weights)
+
+
+@pytest.mark.parametrize(("name", "f"), [("non-uniform/3", 2.0 ** 664),
+                                         ("rational/1", 2.0 ** -664), ("periodic/2", 2.0 ** 900)])
+def test_validation_checks_hold_far_from_unit_scale(name: str, f: float) -> None:
+    # np.linalg.norm squared coordinates in every check: at 1e200 the battery failed
+    # a good curve in 20 checks (inf/NaN measures), length/closest_point/curvature gave
+    # NaN; the checks now use overflow-free norms and the toolkit an exact rescaling
+    import warnings
+
+    from splinecad.validation import cases
+    from splinecad.validation.checks import run_checks
+
+    base = cases.make_case(name, 0)
+    case = cases.Case(base.category, base.index, 0, _scaled(base.curve, f), "scaled")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        results = run_checks(case)
+    bad = [(r.check, r.status, r.detail) for r in results
+           if r.status not in ("pass", "n/a", "skip")]
+    assert not bad
+
+
+@pytest.mark.parametrize("e", [-700, -300, 300, 700])
+def test_toolkit_is_exact_under_power_of_two_scaling(e: int) -> None:
+    P = np.array([[0, 0, 0], [1, 2, 1], [3, 2, -1], [4, 0, 2.0]])
+    c = BSplineCurve(P, knots.clamped_uniform(4, 3), 3, weights=[1, 2, 0.5, 1])
+    s = BSplineCurve(np.ldexp(P, e), c.knots, 3, weights=c.weights)
+    t = np.array([0.0, 0.3, 0.7, 1.0])
+    q = np.array([[2.0, 1.0, 0.5], [5.0, -1.0, 0.0]])
+    assert s.length() == np.ldexp(c.length(), e)
+    assert s.length(0.2, [0.5, 0.9]).tolist() == np.ldexp(c.length(0.2, [0.5, 0.9]), e).tolist()
+    assert s.parameter_at_length(np.ldexp(1.5, e)) == c.parameter_at_length(1.5)
+    with pytest.raises(Exception, match=r"lies outside \[0, "):
+        s.parameter_at_length(np.ldexp(100.0, e))
+    u1, p1, d1 = s.closest_point(np.ldexp(q, e))
+    u0, p0, d0 = c.closest_point(q)
+    assert u1.tolist() == u0.tolist()
+    assert np.array_equal(p1, np.ldexp(p0, e)) and np.array_equal(d1, np.ldexp(d0, e))
+    assert np.array_equal(s.tangent(t), c.tangent(t))
+    assert np.array_equal(s.curvature(t), np.ldexp(c.curvature(t), -e))
+    assert np.array_equal(s.torsion(t), np.ldexp(c.torsion(t), -e))
+    for a, b in zip(s.frame(t), c.frame(t)):
+        assert np.array_equal(a, b)
+    assert s.curvature(0.3).shape == () and s.closest_point(np.ldexp(q[0], e))[2].shape == ()
+
+
+# -- periodic fits far from unit scale --------------------------------------------------
+SQUARE = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
+
+
+@pytest.mark.parametrize("f", [2.0 ** -1070, 2.0 ** -1000, 1e-300, 1e300, 1e308])
+def test_periodic_fits_through_extreme_points(f: float) -> None:
+    # chords of points near 1e308 overflowed (NaN knots, a NonFiniteError about knots);
+    # subnormal points lost bits in interpolate_curve's solve; both are computed now
+    from splinecad import interpolate_cubic, interpolate_curve
+
+    pts = SQUARE * f
+    for c in (interpolate_cubic(pts, end="periodic"), interpolate_curve(pts, closed=True),
+              interpolate_curve(pts, closed=True, degree=2)):
+        assert c.is_periodic and np.isfinite(c.periodic_knots).all()
+        u = c.periodic_knots[:-1] if c.degree % 2 else None
+        if u is not None:
+            err = np.abs(c(u) - pts).max()
+            # subnormal data: the control points can only be as fine as the smallest float
+            assert err <= 1e-14 * f + 8 * 2.0 ** -1074, (f, c.degree, err)
+
+
+def test_periodic_fits_refuse_only_what_floats_cannot_hold() -> None:
+    from splinecad import interpolate_cubic, interpolate_curve
+    from splinecad.errors import ParameterError, SplineError
+
+    # control points beyond the float range: the curve does not exist in floats
+    for fit in (lambda p: interpolate_cubic(p, end="periodic"),
+                lambda p: interpolate_curve(p, closed=True)):
+        with pytest.raises(SplineError, match="float range"):
+            fit(SQUARE * 1.7e308)
+    # knots a period beyond the seam overflow: the message says so
+    par = [0.0, 0.5e308, 1e308, 1.5e308, 1.7e308]
+    for fit in (lambda: interpolate_cubic(SQUARE, parameters=par, end="periodic"),
+                lambda: interpolate_curve(SQUARE, parameters=par, closed=True),
+                lambda: interpolate_curve(SQUARE, parameters=par, closed=True, degree=2)):
+        with pytest.raises(ParameterError, match="exceeds the largest float.*cannot be"
+                                                 " represented"):
+            fit()
+    # a period too long for the spacing at the seam: interpolate_curve returned a curve
+    # 131071 off its data (size 2); now refused as the cubic is
+    par = [0.0, 1.0, 2.0, 3.0, 1e20]
+    for degree in (2, 3):
+        with pytest.raises(ParameterError, match="too long for the knot spacing"):
+            interpolate_curve(SQUARE, parameters=par, closed=True, degree=degree)
+    # chord parameters close to the float range are scaled so the closed curve exists
+    c = interpolate_curve(SQUARE * 1e308, closed=True)
+    assert np.isfinite(c.knots).all()

@@ -28,6 +28,7 @@ import numpy as np
 
 from splinecad import BSplineCurve
 from splinecad import knots as _knots
+from splinecad._scale import vector_norm
 
 from . import occt
 from .checks.evaluation import scipy_derivatives
@@ -90,7 +91,7 @@ def kernel_agreement(curve: BSplineCurve, seed: int = 0) -> dict[str, Any]:
         dim = curve.dim
         if handle is not None:
             ref = occt.derivatives(handle, u, side=side)[..., :dim]
-            ratio = np.linalg.norm(mine - ref, axis=-1) / (2 * bound + 1e-300)
+            ratio = vector_norm(mine - ref, axis=-1) / (2 * bound + 1e-300)
             per_order = np.maximum(per_order, ratio.max(axis=0))
             worst_occ = max(worst_occ, float(ratio.max()))
             r = ratio.max(axis=1)
@@ -98,7 +99,7 @@ def kernel_agreement(curve: BSplineCurve, seed: int = 0) -> dict[str, Any]:
                 if r[i] > 1:
                     worst_pts.append((float(u[i]), side, float(r[i])))
         sci = scipy_derivatives(ctx, u, side)  # type: ignore[arg-type]
-        sr = np.linalg.norm(mine - sci, axis=-1) / (2 * bound + 1e-300)
+        sr = vector_norm(mine - sci, axis=-1) / (2 * bound + 1e-300)
         worst_sci = max(worst_sci, float(sr.max()))
     out["vs_occt"] = None if handle is None else worst_occ
     out["vs_scipy"] = worst_sci
@@ -117,8 +118,8 @@ def kernel_agreement(curve: BSplineCurve, seed: int = 0) -> dict[str, Any]:
         bound = derivative_bounds(ctx.curve, uu, ORDERS, side)[0] + 1e-300
         mine = curve.derivatives(uu, ORDERS, side=side)[0]  # type: ignore[arg-type]
         ref = occt.derivatives(handle, uu, side=side)[0, :, : curve.dim]
-        e_mine = max(e_mine, float((np.linalg.norm(mine - exact, axis=-1) / bound).max()))
-        e_occ = max(e_occ, float((np.linalg.norm(ref - exact, axis=-1) / bound).max()))
+        e_mine = max(e_mine, float((vector_norm(mine - exact, axis=-1) / bound).max()))
+        e_occ = max(e_occ, float((vector_norm(ref - exact, axis=-1) / bound).max()))
     out["exact_splinecad"], out["exact_occt"] = e_mine, e_occ
     k = int(np.argmax(per_order))
     where = ", ".join(f"u = {u0!r} ({side})" for u0, side, _ in worst_pts[:3])
@@ -178,7 +179,7 @@ def file_quality(curve: BSplineCurve, edges: list[dict[str, Any]]) -> dict[str, 
             warnings.append(f"kink at {where}: tangent angle {angle:.6g} deg")
     if not curve.is_periodic and hi - lo > 0 and (lo, hi) == (a, b):
         ends = curve(np.array([a, b]))
-        if np.linalg.norm(ends[0] - ends[1]) <= CONFUSION:
+        if vector_norm(ends[0] - ends[1]) <= CONFUSION:
             seam_c = join_continuity(curve, curve)
             angle = _angle(seam_c)
             rows.append({"u": b, "multiplicity": 0, "expected": None, "seam": True,
@@ -212,8 +213,8 @@ def file_quality(curve: BSplineCurve, edges: list[dict[str, Any]]) -> dict[str, 
         else:
             ends = curve(np.array([k[j], k[j + 1]]))
             mid = curve(np.array([(k[j] + k[j + 1]) / 2]))[0]
-            reach = max(float(np.linalg.norm(ends[1] - ends[0])),
-                        float(np.linalg.norm(mid - ends[0])))
+            reach = max(float(vector_norm(ends[1] - ends[0])),
+                        float(vector_norm(mid - ends[0])))
             if reach < CONFUSION:
                 tiny.append(j)
     if degenerate:
@@ -230,7 +231,7 @@ def file_quality(curve: BSplineCurve, edges: list[dict[str, Any]]) -> dict[str, 
             warnings.append(f"weight ratio {ratio:.3e}")
     if curve.is_clamped and (lo, hi) == (a, b):
         for end, (i0, i1) in (("start", (0, 1)), ("end", (-1, -2))):
-            if float(np.linalg.norm(pts[i0] - pts[i1])) <= CONFUSION * 1e-5:
+            if float(vector_norm(pts[i0] - pts[i1])) <= CONFUSION * 1e-5:
                 warnings.append(f"zero leg at the {end}: the end tangent vanishes")
     status = "fail" if errors else "warn" if warnings else "ok"
     return {"status": status, "range": [lo, hi], "errors": errors, "warnings": warnings,

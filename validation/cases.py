@@ -34,6 +34,7 @@ from numpy.typing import NDArray
 
 from splinecad import BSplineCurve
 from splinecad import knots as _knots
+from splinecad._scale import vector_norm
 
 FloatArray = NDArray[np.float64]
 Rng = np.random.Generator
@@ -249,7 +250,7 @@ def _offset(rng: Rng, index: int) -> tuple[BSplineCurve, str, dict[str, Any]]:
     p = 1 + index % 5
     n = p + 1 + int(rng.integers(0, 7))
     direction = rng.normal(size=3)
-    pts = _points(rng, n, 3) + 10.0 ** e * direction / np.linalg.norm(direction)
+    pts = _points(rng, n, 3) + 10.0 ** e * direction / vector_norm(direction)
     c = BSplineCurve(pts, _clamped(rng, n, p), p, weights=_maybe_weights(rng, n, 0.25))
     return c, f"unit size, 1e{e} from the origin", {}
 
@@ -297,7 +298,7 @@ def _need(module: str) -> Any:
 def _walk(rng: Rng, n: int, dim: int) -> FloatArray:
     """Points along a random walk with chords of comparable length (no zero chords)."""
     steps = rng.normal(size=(n - 1, dim))
-    steps /= np.linalg.norm(steps, axis=1, keepdims=True)
+    steps /= vector_norm(steps, axis=1, keepdims=True)
     steps *= rng.uniform(0.3, 1.5, size=(n - 1, 1))
     return np.concatenate([np.zeros((1, dim)), np.cumsum(steps, axis=0)]) + rng.normal(size=dim)
 

@@ -27,6 +27,8 @@ from typing import Any
 
 import numpy as np
 
+from splinecad._scale import vector_norm
+
 
 @dataclass(frozen=True)
 class Kind:
@@ -217,7 +219,7 @@ def _worst_parameters(curve: Any, count: int = 3) -> list[float]:
     theirs = occ.occ_derivatives(g, u, 3)[..., : curve.dim]  # D3's point, as the checks use
     mine = curve.derivatives(u, 3)
     mags = np.abs(mine).max(axis=(0, 2)) + 1e-300
-    diff = (np.linalg.norm(theirs - mine, axis=-1) / mags).max(axis=-1)
+    diff = (vector_norm(theirs - mine, axis=-1) / mags).max(axis=-1)
     return [float(x) for x in u[np.argsort(diff)[::-1][:count]]]
 
 
@@ -356,7 +358,7 @@ def _interpolation_data(case: Any) -> tuple[Any, Any]:
     if not isinstance(style, str):
         return pts, np.asarray(style, dtype=np.float64)
     q = np.vstack([pts, pts[:1]])
-    chords = np.linalg.norm(np.diff(q, axis=0), axis=-1)
+    chords = vector_norm(np.diff(q, axis=0), axis=-1)
     steps = {"uniform": np.ones_like(chords), "chord": chords,
              "centripetal": np.sqrt(chords)}[style]
     a, b = case.curve.domain

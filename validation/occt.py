@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 
 from splinecad import BSplineCurve
 from splinecad import knots as _knots
+from splinecad._scale import vector_norm
 
 FloatArray = NDArray[np.float64]
 
@@ -135,7 +136,7 @@ def removal_tolerance(curve: BSplineCurve, tol: float) -> float:
         return float(tol * size)
     whole = curve.periodic_control_points
     center = 0.5 * (whole.min(axis=0) + whole.max(axis=0))
-    spread = float(np.linalg.norm((whole - center) / size, axis=1).max())
+    spread = float(vector_norm((whole - center) / size, axis=1).max())
     w = curve.periodic_weights
     assert w is not None
     return float(tol * size * float(w.min()) / (1.0 + spread))

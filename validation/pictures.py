@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 
+from splinecad._scale import vector_norm
+
 #: At most this many failure pictures (the rest are in results.json).
 MAX_FAILURE_PICTURES = 12
 
@@ -41,7 +43,7 @@ def _occ_difference(curve: Any, u: np.ndarray) -> np.ndarray | None:
         return None
     mine = curve.derivatives(u, 3)
     mags = np.abs(mine).max(axis=(0, 2)) + 1e-300
-    return np.asarray((np.linalg.norm(theirs - mine, axis=-1) / mags).max(axis=-1))
+    return np.asarray((vector_norm(theirs - mine, axis=-1) / mags).max(axis=-1))
 
 
 def _zoom_picture(curve: Any, title: str, tolerance: float, *, u_star: float | None = None,
@@ -100,7 +102,7 @@ def _seam_picture(case: Any, title: str) -> bytes:
     w = period / 6
     u = np.linspace(-w, w, 400)
     for curve, label, color in ((mine, "splinecad", "C0"), (theirs, "OCCT", "C1")):
-        d2 = np.array([np.linalg.norm(curve.derivatives(a + x if x >= 0 else b + x, 2,
+        d2 = np.array([vector_norm(curve.derivatives(a + x if x >= 0 else b + x, 2,
                                                         side="right" if x >= 0 else "left")[2])
                        for x in u])
         right.plot(u, d2, color=color, label=f"|D2| {label}")

@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from splinecad import BSplineCurve
 from splinecad import knots as _knots
+from splinecad._scale import vector_norm
 
 from .. import occt
 from ..cases import Case, rng_for
@@ -164,8 +165,8 @@ class Context:
             u = np.concatenate([self.random_parameters("magnitudes", 200), self.knot_values()])
             right = self.curve.derivatives(u, order)
             left = self.curve.derivatives(u, order, side="left")
-            m = np.maximum(np.linalg.norm(right, axis=-1).max(axis=0),
-                           np.linalg.norm(left, axis=-1).max(axis=0))
+            m = np.maximum(vector_norm(right, axis=-1).max(axis=0),
+                           vector_norm(left, axis=-1).max(axis=0))
             # derivatives do not depend on where the curve lies: their floor is the
             # curve's size, the position's magnitude only matters for the points
             size = max(self.curve.size, np.finfo(float).tiny)
@@ -183,11 +184,11 @@ def relative_errors(ctx: Context, mine: FloatArray, ref: FloatArray) -> FloatArr
     """
     orders = mine.shape[1]
     d = mine.shape[2]
-    diff = np.linalg.norm(mine - ref[..., :d], axis=-1).max(axis=0)
+    diff = vector_norm(mine - ref[..., :d], axis=-1).max(axis=0)
     if ref.shape[2] > d:
-        diff = np.maximum(diff, np.linalg.norm(ref[..., d:], axis=-1).max(axis=0))
+        diff = np.maximum(diff, vector_norm(ref[..., d:], axis=-1).max(axis=0))
     mags = np.maximum(ctx.magnitudes(orders - 1),
-                      np.linalg.norm(ref[..., :d], axis=-1).max(axis=0))
+                      vector_norm(ref[..., :d], axis=-1).max(axis=0))
     return np.asarray(diff / mags, dtype=np.float64)
 
 
@@ -195,4 +196,4 @@ def line_distance(points: FloatArray, origin: FloatArray, direction: FloatArray)
     """Distances of points from the line through ``origin`` along unit ``direction``."""
     x = points - origin
     along = x @ direction
-    return np.asarray(np.linalg.norm(x - along[..., None] * direction, axis=-1))
+    return np.asarray(vector_norm(x - along[..., None] * direction, axis=-1))

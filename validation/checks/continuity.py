@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from splinecad._scale import vector_norm
 from splinecad.continuity import DEFAULT_TOL, Continuity, continuity_at
 
 from .. import occt
@@ -81,7 +82,7 @@ def continuity(ctx: Context) -> CheckResult:
     left = c.derivatives(left_u, p, side="left")
     right = c.derivatives(u, p, side="right")
     bound = derivative_bounds(c, left_u, p, "left") + derivative_bounds(c, u, p, "right")
-    jump = np.linalg.norm(left - right, axis=-1)              # (knots, p + 1)
+    jump = vector_norm(left - right, axis=-1)              # (knots, p + 1)
     guaranteed = p - m
     worst_ratio, worst = -1.0, (0, 0)
     for i in range(u.size):

@@ -20,6 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from splinecad._scale import vector_norm
+
 from .. import occt
 from ..tolerance import derivative_bounds, exact_derivatives
 from .base import CheckResult, Context, FloatArray, not_applicable, result
@@ -33,9 +35,9 @@ MAX_EXACT = 6
 def _norms(mine: FloatArray, ref: FloatArray) -> FloatArray:
     """|mine - ref| per sample and order; a 3-D reference must vanish beyond ``dim``."""
     d = mine.shape[2]
-    diff = np.linalg.norm(mine - ref[..., :d], axis=-1)
+    diff = vector_norm(mine - ref[..., :d], axis=-1)
     if ref.shape[2] > d:
-        diff = np.maximum(diff, np.linalg.norm(ref[..., d:], axis=-1))
+        diff = np.maximum(diff, vector_norm(ref[..., d:], axis=-1))
     return np.asarray(diff)
 
 
@@ -76,7 +78,7 @@ def arbitrated(ctx: Context, name: str, quantity: str, reference: str,
             for j in beyond[order[:MAX_EXACT]]:
                 exact = exact_derivatives(c, float(u[j]), ORDERS, side,  # type: ignore[arg-type]
                                           dps=None if c.degree <= 8 else 40)
-                e_mine = np.linalg.norm(mine[j] - exact, axis=-1)
+                e_mine = vector_norm(mine[j] - exact, axis=-1)
                 e_ref = _norms(exact[None], ref[j][None])[0]
                 err[j] = e_mine
                 arbitrated_n += 1

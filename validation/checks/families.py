@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from splinecad import BSplineCurve
+from splinecad._scale import vector_norm
 
 from .. import occt
 from .base import CheckResult, Context, FloatArray, not_applicable, result, skipped
@@ -39,7 +40,7 @@ def family(ctx: Context) -> CheckResult:
 def _through(ctx: Context, params: FloatArray, points: FloatArray) -> float:
     c = ctx.curve
     right = c.derivatives(np.minimum(params, ctx.b), 0)[:, 0]
-    return float(np.linalg.norm(right - points, axis=-1).max() / ctx.scale)
+    return float(vector_norm(right - points, axis=-1).max() / ctx.scale)
 
 
 def _hermite(ctx: Context) -> CheckResult:
@@ -47,11 +48,11 @@ def _hermite(ctx: Context) -> CheckResult:
     t, pts, tans = d["parameters"], d["points"], d["tangents"]
     c = ctx.curve
     pos = _through(ctx, t, pts)
-    mag = max(float(np.linalg.norm(tans, axis=-1).max()), ctx.magnitudes(1)[1])
+    mag = max(float(vector_norm(tans, axis=-1).max()), ctx.magnitudes(1)[1])
     right = c.derivatives(t[:-1], 1)[:, 1]
     left = c.derivatives(t[1:], 1, side="left")[:, 1]
-    tan = max(float(np.linalg.norm(right - tans[:-1], axis=-1).max()),
-              float(np.linalg.norm(left - tans[1:], axis=-1).max())) / mag
+    tan = max(float(vector_norm(right - tans[:-1], axis=-1).max()),
+              float(vector_norm(left - tans[1:], axis=-1).max())) / mag
     return result("family", max(pos, tan), "max relative error of points and tangents",
                   count=2 * len(t), detail=f"points {pos:.1e}, tangents (both limits) {tan:.1e}")
 
@@ -63,8 +64,8 @@ def _join(ctx: Context) -> CheckResult:
     b: BSplineCurve = d["b"]
     c = ctx.curve
     u = np.linspace(0, 1, 21)
-    err = max(float(np.linalg.norm(a(u) - c(u), axis=-1).max()),
-              float(np.linalg.norm(b(u) - c.derivatives(1 + u, 0, side="left")[:, 0],
+    err = max(float(vector_norm(a(u) - c(u), axis=-1).max()),
+              float(vector_norm(b(u) - c.derivatives(1 + u, 0, side="left")[:, 0],
                                    axis=-1).max())) / ctx.scale
     res = result("family", err, "max relative difference of the Bezier pieces and the join",
                  count=42, detail=f"{kind} join")
@@ -95,9 +96,9 @@ def _cardinal(ctx: Context) -> CheckResult:
     want = (1 - tension) / 2 * (pts[2:] - pts[:-2]) / h
     got = c.derivatives(t[1:-1], 1)[:, 1]
     got_l = c.derivatives(t[1:-1], 1, side="left")[:, 1]
-    mag = max(float(np.linalg.norm(want, axis=-1).max()), ctx.magnitudes(1)[1])
-    tan = max(float(np.linalg.norm(got - want, axis=-1).max()),
-              float(np.linalg.norm(got_l - want, axis=-1).max())) / mag
+    mag = max(float(vector_norm(want, axis=-1).max()), ctx.magnitudes(1)[1])
+    tan = max(float(vector_norm(got - want, axis=-1).max()),
+              float(vector_norm(got_l - want, axis=-1).max())) / mag
     return result("family", max(pos, tan),
                   "max relative error of points and tangents (1-c)/2 (P[i+1]-P[i-1])",
                   count=2 * k, detail=f"points {pos:.1e}, tangents {tan:.1e}")
@@ -112,7 +113,7 @@ def interpolation_parameters(ctx: Context) -> FloatArray:
     if not isinstance(style, str):
         return np.asarray(style, dtype=np.float64)
     q = np.vstack([pts, pts[:1]]) if closed else pts
-    chords = np.linalg.norm(np.diff(q, axis=0), axis=-1)
+    chords = vector_norm(np.diff(q, axis=0), axis=-1)
     steps = {"uniform": np.ones_like(chords), "chord": chords,
              "centripetal": np.sqrt(chords)}[style]
     cum = np.concatenate([[0.0], np.cumsum(steps)])
@@ -133,26 +134,26 @@ def _points_and_end(ctx: Context) -> CheckResult:
     db = c.derivatives(ctx.b, 3, side="left")
     parts = {"points": pos}
     if end == "natural":
-        parts["D2 at ends"] = max(np.linalg.norm(da[2]), np.linalg.norm(db[2])) / mags[2]
+        parts["D2 at ends"] = max(vector_norm(da[2]), vector_norm(db[2])) / mags[2]
     elif end == "clamped":
         t0, t1 = d["tangents"]
-        parts["tangents"] = max(np.linalg.norm(da[1] - t0), np.linalg.norm(db[1] - t1)) / max(
-            mags[1], float(np.linalg.norm(t0)), float(np.linalg.norm(t1)))
+        parts["tangents"] = max(vector_norm(da[1] - t0), vector_norm(db[1] - t1)) / max(
+            mags[1], float(vector_norm(t0)), float(vector_norm(t1)))
     elif end == "chord":  # the end tangents are the first and last chords' slopes
         t0 = (pts[1] - pts[0]) / (t[1] - t[0])
         t1 = (pts[-1] - pts[-2]) / (t[-1] - t[-2])
-        parts["tangents"] = max(np.linalg.norm(da[1] - t0), np.linalg.norm(db[1] - t1)) / mags[1]
+        parts["tangents"] = max(vector_norm(da[1] - t0), vector_norm(db[1] - t1)) / mags[1]
     elif end == "parabolic":  # the tangents of the parabolas through the end triples
         t0 = _parabola_slope(t[:3], pts[:3], 0)
         t1 = _parabola_slope(t[-3:], pts[-3:], 2)
-        parts["tangents"] = max(np.linalg.norm(da[1] - t0), np.linalg.norm(db[1] - t1)) / mags[1]
+        parts["tangents"] = max(vector_norm(da[1] - t0), vector_norm(db[1] - t1)) / mags[1]
     elif end == "not-a-knot" and len(pts) >= 4:
         j = []
         for u in (t[1], t[-2]):
-            j.append(np.linalg.norm(c.derivatives(u, 3)[3] - c.derivatives(u, 3, side="left")[3]))
+            j.append(vector_norm(c.derivatives(u, 3)[3] - c.derivatives(u, 3, side="left")[3]))
         parts["D3 jump at t1, t[n-1]"] = max(j) / mags[3]
     elif end == "periodic":
-        jump = np.linalg.norm(da[:3] - db[:3], axis=-1) / mags[:3]
+        jump = vector_norm(da[:3] - db[:3], axis=-1) / mags[:3]
         parts["C2 seam jump"] = float(jump.max())
     worst = max(parts.values())
     return result("family", float(worst), f"max relative error: points and the {end!r} end",
@@ -187,17 +188,17 @@ def interpolation(ctx: Context) -> CheckResult:
     mine = c.derivatives(u, 2)
     if oracle is not None:
         ref = np.stack([oracle(u, k) for k in range(3)], axis=1)
-        figures["scipy"] = float((np.linalg.norm(mine - ref, axis=-1).max(axis=0) / mags).max())
+        figures["scipy"] = float((vector_norm(mine - ref, axis=-1).max(axis=0) / mags).max())
     discrepancy = None
     figure = None
     if not occt.available():
         res_extra["occt"] = "OCP not installed"
     elif end == "periodic":
         ref_c = occt.interpolate(pts, t, periodic=True)
-        geo = np.linalg.norm(ref_c(u)[:, : c.dim] - mine[:, 0], axis=-1).max() / ctx.scale
+        geo = vector_norm(ref_c(u)[:, : c.dim] - mine[:, 0], axis=-1).max() / ctx.scale
         da = ref_c.derivatives(ctx.a, 2)
         db = ref_c.derivatives(ctx.b, 2, side="left")
-        figure = float(np.linalg.norm(da[2] - db[2]) / mags[2])
+        figure = float(vector_norm(da[2] - db[2]) / mags[2])
         discrepancy = (f"OCCT's periodic GeomAPI_Interpolate is C1 only: D2 jumps by"
                        f" {figure:.3e} (relative) at its seam; it differs from the C2 periodic"
                        f" interpolant by {geo:.1e} of the size")
@@ -206,7 +207,7 @@ def interpolation(ctx: Context) -> CheckResult:
         db = c.derivatives(ctx.b, 1, side="left")[1]
         ref_c = occt.interpolate(pts, t, tangents=(da, db))
         ref = ref_c.derivatives(u, 2)[..., : c.dim]
-        figures["OCCT"] = float((np.linalg.norm(mine - ref, axis=-1).max(axis=0) / mags).max())
+        figures["OCCT"] = float((vector_norm(mine - ref, axis=-1).max(axis=0) / mags).max())
     if not figures:
         return skipped(name, "no oracle available for this end condition")
     worst = max(figures.values())

@@ -10,6 +10,7 @@ import numpy as np
 
 from splinecad import BSplineCurve
 from splinecad import knots as _knots
+from splinecad._scale import vector_norm
 from splinecad.errors import SplineError
 
 from .. import occt
@@ -44,7 +45,7 @@ def geometry_difference(ctx: Context, a: BSplineCurve, b: BSplineCurve) -> float
     u = u[u < ctx.b]
     pa = a(u)
     pb = b(u)[:, : pa.shape[1]]
-    return float(np.linalg.norm(pa - pb, axis=-1).max() / ctx.scale)
+    return float(vector_norm(pa - pb, axis=-1).max() / ctx.scale)
 
 
 def _describe(c: BSplineCurve) -> str:
@@ -80,9 +81,9 @@ def _compare_with_occt(ctx: Context, name: str, what: str, mine: BSplineCurve, h
     # the poles differ: which result keeps the geometry?  Decide in exact arithmetic.
     t = ctx.random_parameters("exact-geometry", 5)
     exact_in = np.stack([exact_derivatives(ctx.curve, x, 0)[0] for x in t])
-    err_mine = max(float(np.linalg.norm(exact_derivatives(mine, x, 0)[0] - e))
+    err_mine = max(float(vector_norm(exact_derivatives(mine, x, 0)[0] - e))
                    for x, e in zip(t, exact_in)) / ctx.scale
-    err_occt = max(float(np.linalg.norm(exact_derivatives(ref, x, 0)[0][:d] - e))
+    err_occt = max(float(vector_norm(exact_derivatives(ref, x, 0)[0][:d] - e))
                    for x, e in zip(t, exact_in)) / ctx.scale
     note = (f"exact geometry change: splinecad {err_mine:.1e}, OCCT {err_occt:.1e}")
     if err_mine <= TOL < err_occt:
@@ -90,7 +91,7 @@ def _compare_with_occt(ctx: Context, name: str, what: str, mine: BSplineCurve, h
         u = u[u < ctx.b]
         after = occt.derivatives(handle, u)[:, 0, :d]
         before = occt.derivatives(ctx.occ, u)[:, 0, :d]
-        occ_self = float(np.linalg.norm(after - before, axis=-1).max() / ctx.scale)
+        occ_self = float(vector_norm(after - before, axis=-1).max() / ctx.scale)
         if occ_self <= TOL:  # OCCT kept its curve: the bridge read OCCT's result wrongly
             return result(name, err_occt, "max relative exact geometry change of OCCT's result"
                           " as read by splinecad.occ.from_occ", count=t.size,
@@ -111,7 +112,7 @@ def _compare_with_occt(ctx: Context, name: str, what: str, mine: BSplineCurve, h
     u = u[u < ctx.b]
     after = occt.derivatives(handle, u)[:, 0, :d]
     detail += f"; {note}"
-    geo = float(np.linalg.norm(mine(u) - after, axis=-1).max() / ctx.scale)
+    geo = float(vector_norm(mine(u) - after, axis=-1).max() / ctx.scale)
     if not np.isfinite(rep):
         detail += f"; OCCT {_describe(ref)}"
     elif geo <= TOL:

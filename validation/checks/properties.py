@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from splinecad import BSplineCurve
+from splinecad._scale import exponent, vector_norm
 
 from .base import (
     TOL,
@@ -41,11 +42,11 @@ def clamped_ends(ctx: Context) -> CheckResult:
     w = c.weights if c.weights is not None else np.ones(n)
     d0 = c.derivatives(ctx.a, 1)
     d1 = c.derivatives(ctx.b, 1, side="left")
-    pos = max(np.linalg.norm(d0[0] - pts[0]), np.linalg.norm(d1[0] - pts[-1])) / ctx.scale
+    pos = max(vector_norm(d0[0] - pts[0]), vector_norm(d1[0] - pts[-1])) / ctx.scale
     t0 = p / (k[p + 1] - k[1]) * w[1] / w[0] * (pts[1] - pts[0])
     t1 = p / (k[n + p - 1] - k[n - 1]) * w[n - 2] / w[n - 1] * (pts[-1] - pts[-2])
     mag = ctx.magnitudes(1)[1]
-    tan = max(np.linalg.norm(d0[1] - t0), np.linalg.norm(d1[1] - t1)) / mag
+    tan = max(vector_norm(d0[1] - t0), vector_norm(d1[1] - t1)) / mag
     return result(name, float(max(pos, tan)),
                   "max relative error of end points and end derivatives", count=4,
                   detail=f"points {pos:.1e}, tangents {tan:.1e}")
@@ -58,6 +59,13 @@ def hull_violation(vertices: FloatArray, queries: FloatArray, scale: float) -> t
     relative to ``scale``): a point, a segment, a polygon or a polyhedron.  The
     distance from that subspace is added to the in-subspace violation.
     """
+    # an exact power-of-two scaling first: the SVD and Qhull square coordinates (inf
+    # beyond 1e154, 0 below 1e-154); distances scale back exactly
+    e = exponent(np.concatenate([np.ravel(vertices), np.ravel(queries)]))
+    if e > 500 or e < -500:
+        v, rank = hull_violation(np.ldexp(vertices, -e), np.ldexp(queries, -e),
+                                 float(np.ldexp(scale, -e)))
+        return float(np.ldexp(v, e)), rank
     from scipy.spatial import ConvexHull, QhullError
 
     c = vertices.mean(axis=0)
@@ -69,9 +77,9 @@ def hull_violation(vertices: FloatArray, queries: FloatArray, scale: float) -> t
         y = x @ basis.T
         q = queries - c
         yq = q @ basis.T
-        off = float(np.linalg.norm(q - yq @ basis, axis=-1).max()) if rank < x.shape[1] else 0.0
+        off = float(vector_norm(q - yq @ basis, axis=-1).max()) if rank < x.shape[1] else 0.0
         if rank == 0:
-            return float(np.linalg.norm(q, axis=-1).max()), 0
+            return float(vector_norm(q, axis=-1).max()), 0
         if rank == 1:
             lo, hi = y[:, 0].min(), y[:, 0].max()
             inside = float(np.maximum(np.maximum(yq[:, 0] - hi, lo - yq[:, 0]), 0).max())
@@ -144,7 +152,7 @@ def local_control(ctx: Context) -> CheckResult:
     moved = _moved(c, j, rng.normal(size=c.dim) * ctx.scale)
     u = np.concatenate([ctx.random_parameters(name, 300), ctx.knot_values()])
     u = u[u < ctx.b]
-    diff = np.linalg.norm(moved(u) - c(u), axis=-1)
+    diff = vector_norm(moved(u) - c(u), axis=-1)
     inside = _support_mask(c, j, u)
     outside = float(diff[~inside].max() / ctx.scale) if (~inside).any() else 0.0
     # knot intervals where the curve changed
@@ -198,7 +206,7 @@ def collinear(ctx: Context) -> CheckResult:
     pts = np.array(c.control_points)
     origin = pts[s - p]
     direction = rng.normal(size=c.dim)
-    direction /= np.linalg.norm(direction)
+    direction /= vector_norm(direction)
     lam = rng.uniform(-1, 1, size=p + 1) * ctx.scale
     line = origin + lam[:, None] * direction
     # d - 1 = p collinear points P[s-p .. s-1]: at u = knots[s] the right limit and its
@@ -209,7 +217,7 @@ def collinear(ctx: Context) -> CheckResult:
     d = ct.derivatives(float(c.knots[s]), 1)
     pos = float(line_distance(d[0], origin, direction)) / ctx.scale
     perp = float(line_distance(d[1] + origin, origin, direction))
-    tan = perp / max(float(np.linalg.norm(d[1])), ctx.scale / ctx.length)
+    tan = perp / max(float(vector_norm(d[1])), ctx.scale / ctx.length)
     # d = p + 1 collinear points P[s-p .. s]: span s lies on the line
     seg_pts = pts.copy()
     seg_pts[s - p: s + 1] = line
@@ -238,15 +246,15 @@ def coincident(ctx: Context) -> CheckResult:
     pts[s - p: s] = q
     cc = _rebuild(c, pts)
     t = float(k[s])
-    hit = float(np.linalg.norm(cc(t) - q)) / ctx.scale
-    hit = max(hit, float(np.linalg.norm(cc.derivatives(t, 0, side="left")[0] - q)) / ctx.scale)
+    hit = float(vector_norm(cc(t) - q)) / ctx.scale
+    hit = max(hit, float(vector_norm(cc.derivatives(t, 0, side="left")[0] - q)) / ctx.scale)
     worst_leg = 0.0
     for lo, hi, other in ((k[s - 1], t, pts[s - p - 1]), (t, k[s + 1], pts[s])):
         leg = other - q
-        norm = float(np.linalg.norm(leg))
+        norm = float(vector_norm(leg))
         u = np.linspace(lo, hi, 33)[1:-1]
         if norm == 0:
-            dist = float(np.linalg.norm(cc(u) - q, axis=-1).max())
+            dist = float(vector_norm(cc(u) - q, axis=-1).max())
         else:
             dist = float(line_distance(cc(u), q, leg / norm).max())
         worst_leg = max(worst_leg, dist / ctx.scale)

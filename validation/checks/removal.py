@@ -21,6 +21,7 @@ import math
 import numpy as np
 
 from splinecad import BSplineCurve
+from splinecad._scale import vector_norm
 from splinecad.continuity import DEFAULT_TOL, continuity_at
 from splinecad.errors import SplineError
 
@@ -42,7 +43,7 @@ def _geometry_ratio(ctx: Context, before: BSplineCurve, after: BSplineCurve,
     """(ratio to its bound, relative change, relative bound) of ``after`` vs ``before``."""
     u = np.concatenate([ctx.random_parameters("remove-knot", 40), ctx.knot_values()])
     u = u[u < ctx.b]
-    change = np.linalg.norm(before(u) - after(u)[:, : before.dim], axis=-1)
+    change = vector_norm(before(u) - after(u)[:, : before.dim], axis=-1)
     bound = (derivative_bounds(before, u, 0)[:, 0] + derivative_bounds(after, u, 0)[:, 0]
              + allowed * max(before.size, np.finfo(float).tiny))
     j = int(np.argmax(change / bound))

@@ -26,13 +26,16 @@ an OCCT discrepancy (with its figure), never as a splinecad failure.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections.abc import Callable
 from fractions import Fraction
 from typing import Any
 
 import numpy as np
 
 from splinecad import BSplineCurve
+from splinecad._scale import rescaled, vector_norm
 from splinecad.errors import SplineError
 
 from .. import occt
@@ -54,14 +57,14 @@ def _speed_function(c: BSplineCurve) -> Any:
     def deriv(u: float) -> FloatArray:
         return np.asarray(spline(u, 1))
     if c.weights is None:
-        return lambda u: float(np.linalg.norm(deriv(u)))
+        return lambda u: float(vector_norm(deriv(u)))
     d = c.dim
 
     def speed(u: float) -> float:
         a = spline(u)
         da = deriv(u)
         w = a[d]
-        return float(np.linalg.norm((da[:d] - da[d] * a[:d] / w) / w))
+        return float(vector_norm((da[:d] - da[d] * a[:d] / w) / w))
     return speed
 
 
@@ -141,9 +144,28 @@ def _exact_props(c: BSplineCurve, u: float) -> tuple[FloatArray, FloatArray]:
     return full, d
 
 
+def _on_rescaled(ctx: Context, check: Callable[[Context], CheckResult]) -> CheckResult | None:
+    """The check on the curve times an exact power of two when its coordinates are far from 1.
+
+    The toolkit checks square coordinates (distances, |C'|^2, dot products), which
+    overflow near 1e200 and underflow near 1e-200; their measures are relative
+    (scale-invariant), so they are taken on the copy that
+    :func:`splinecad._scale.rescaled` gives, which the library itself uses there.
+    """
+    small, e = rescaled(ctx.curve)
+    if not e:
+        return None
+    res = check(Context(dataclasses.replace(ctx.case, curve=small)))
+    res.detail += f" (measured on the curve times 2^{-e}, an exact rescaling)"
+    return res
+
+
 def geometry(ctx: Context) -> CheckResult:
     """tangent, curvature, torsion vs exact derivatives; OCCT's GeomLProp_CLProps vs the same."""
     name = "geometry"
+    res = _on_rescaled(ctx, geometry)
+    if res is not None:
+        return res
     c = ctx.curve
     u = ctx.random_parameters(name, 5)
     m = ctx.magnitudes(3)
@@ -161,16 +183,16 @@ def geometry(ctx: Context) -> CheckResult:
     for i, x in enumerate(u.tolist()):
         d = exact_derivatives(c, x, 3)
         d1, d2, d3 = d[1], d[2], d[3]
-        n1 = float(np.linalg.norm(d1))
+        n1 = float(vector_norm(d1))
         if not n1 > 1e-6 * m1:  # (nearly) singular: the limits are tested elsewhere
             continue
         used += 1
         te = d1 / n1
         perp = d2 - (d2 @ te) * te
-        ke = float(np.linalg.norm(perp)) / n1 ** 2
+        ke = float(vector_norm(perp)) / n1 ** 2
         bt = TOL * m1 / n1
         bk = TOL * (m2 / n1 ** 2 + 3 * ke * m1 / n1)
-        et = float(np.linalg.norm(T[i] - te)) / bt
+        et = float(vector_norm(T[i] - te)) / bt
         ek = abs(float(k[i]) - ke) / bk
         parts["tangent"] = max(parts["tangent"], et * TOL)
         parts["curvature"] = max(parts["curvature"], ek * TOL)
@@ -186,7 +208,7 @@ def geometry(ctx: Context) -> CheckResult:
                 continue
             taue = float(sum(p * q for p, q in zip(x_, fr[2])) / xx)
             nx = math.sqrt(float(xx))
-            n2, n3 = float(np.linalg.norm(d2)), float(np.linalg.norm(d3))
+            n2, n3 = float(vector_norm(d2)), float(vector_norm(d3))
             btau = TOL * ((n1 * n2 * m3 + n1 * m2 * n3 + m1 * n2 * n3) / nx ** 2
                           + 2 * abs(taue) * (m1 * n2 + n1 * m2) / nx)
             if nx <= 1e-6 * m1 * m2:  # no osculating plane: torsion set to 0 by definition
@@ -209,7 +231,7 @@ def geometry(ctx: Context) -> CheckResult:
     except SplineError as exc:
         res.occt_discrepancy = f"OCCT's GeomLProp_CLProps failed: {exc}"
         return res
-    et = np.linalg.norm(ot - ref_t[ok], axis=1) / bounds_t[ok]
+    et = vector_norm(ot - ref_t[ok], axis=1) / bounds_t[ok]
     ek = np.abs(okap - ref_k[ok]) / bounds_k[ok]
     occ_worst = float(np.nan_to_num(np.maximum(et, ek), nan=np.inf).max())
     res.detail += f"; OCCT CLProps {occ_worst * TOL:.1e}"
@@ -229,6 +251,9 @@ def _cross(a: list[Fraction], b: list[Fraction]) -> list[Fraction]:
 def closest_point(ctx: Context) -> CheckResult:
     """closest_point vs a dense sampling (never farther) and OCCT's ProjectPointOnCurve."""
     name = "closest-point"
+    res = _on_rescaled(ctx, closest_point)
+    if res is not None:
+        return res
     c = ctx.curve
     rng = ctx.rng(name)
     size = max(c.size, np.finfo(float).tiny)
@@ -297,7 +322,7 @@ def closest_point(ctx: Context) -> CheckResult:
     # OCCT's parameter evaluated by splinecad (evaluation is cross-checked elsewhere): OCCT's
     # own distance carries its evaluation error, which is large at high degrees
     od_reported = od
-    od = np.where(found, np.linalg.norm(c(np.clip(np.nan_to_num(ou), ctx.a, ctx.b)) - q,
+    od = np.where(found, vector_norm(c(np.clip(np.nan_to_num(ou), ctx.a, ctx.b)) - q,
                                         axis=-1), np.nan)
     over_occt = float(np.max(d[found] - od[found], initial=-np.inf)) / scale
     occ_eval = float(np.nanmax(np.abs(od_reported - od), initial=0.0)) / scale
@@ -344,17 +369,17 @@ def conics(ctx: Context) -> CheckResult:
         r2 = float(r * rng.uniform(0.1, 1.0))
         mine = cn.ellipse(center, r, r2, **kw)
         args = (center, r, r2)
-    scale = r + float(np.linalg.norm(center))
+    scale = r + float(vector_norm(center))
     uu = np.linspace(*mine.domain, 501)
     pts = mine(uu) - center
     if kind == "ellipse":
-        xa = x_axis / np.linalg.norm(x_axis)
-        ya = np.cross(normal / np.linalg.norm(normal), xa)
+        xa = x_axis / vector_norm(x_axis)
+        ya = np.cross(normal / vector_norm(normal), xa)
         rad = float(np.abs(np.hypot(pts @ xa / r, pts @ ya / args[2]) - 1).max()) * r / scale
     else:
-        rad = float(np.abs(np.linalg.norm(pts, axis=1) - r).max()) / scale
+        rad = float(np.abs(vector_norm(pts, axis=1) - r).max()) / scale
     tol = 64 * EPS
-    detail = f"{kind}, radius {r:.3g} at |center| {np.linalg.norm(center):.3g}; radius error" \
+    detail = f"{kind}, radius {r:.3g} at |center| {vector_norm(center):.3g}; radius error" \
              f" {rad:.1e}"
     ops = occt.toolkit_ops()
     if ops is None:
