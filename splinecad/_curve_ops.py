@@ -92,11 +92,17 @@ class CurveOperations:
     def _op_hom(self) -> FloatArray:
         """The homogeneous control points for an operation, finite whatever the weights.
 
-        ``P w`` overflows for coordinates and weights near 1e200; the weights of a
-        rational curve can be scaled by any common factor, so then they are scaled
-        by an exact power of two that brings the largest to about 1.
+        ``P w`` overflows for coordinates and weights near 1e200 and underflows
+        (loses bits, or vanishes) for coordinates near 1e-130 with weights near
+        1e-230; the weights of a rational curve can be scaled by any common factor,
+        so then they are scaled by an exact power of two that brings the largest to
+        about 1.
         """
-        if self._weights is None or np.isfinite(self._hom).all():
+        if self._weights is None:
+            return self._hom
+        tiny = np.finfo(float).tiny
+        if np.isfinite(self._hom).all() and not (
+                (np.abs(self._hom[:, :-1]) < tiny) & (self._ctrl != 0)).any():
             return self._hom
         w = np.ldexp(self._weights, -exponent(self._weights))
         return np.hstack([self._ctrl * w[:, None], w[:, None]])
@@ -597,9 +603,17 @@ def _check_weights(w: FloatArray, what: str) -> None:
     bad = ~(np.isfinite(w) & (w > 0))
     if bad.any():
         idx = tuple(int(i) for i in np.argwhere(bad)[0])
+        good = np.abs(w[np.isfinite(w)])
+        top = float(good.max()) if good.size else float("nan")
+        if np.isfinite(w[idx]):
+            why = (f"a new weight is below the rounding of the weights around it (up to"
+                   f" {fmt(top)}): the weights span too many orders of magnitude for this"
+                   " result to be computed in floating point")
+        else:
+            why = "the weights span more than the float range"
         raise WeightsError(
             f"{what} would give weights outside (0, inf) (weights{list(idx)} ="
-            f" {float(w[idx])!r}): the weights span more than the float range"
+            f" {float(w[idx])!r}): {why}"
         )
 
 

@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._inputs import as_count, as_degree, as_float_array, as_real, check_increasing, fmt
+from ._scale import exponent
 from .errors import DimensionError, DomainError, InputTypeError, KnotVectorError, SplineError
 from .knots import find_span
 
@@ -173,6 +174,27 @@ def basis_function_derivatives(knots: ArrayLike, degree: int, span: ArrayLike,
     """
     k, p, s, x = _check_spans(knots, degree, span, u)
     n = as_count(n, "n")
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = _derivatives(k, p, s, x, n)
+    rows = ~np.isfinite(out).all(axis=(1, 2))
+    if n and rows.any():
+        # spans so short that the k-th derivatives (~ width^-k) overflow on the way (inf - inf
+        # = NaN, 0 x inf): the same functions on knots and parameters times an exact power
+        # of two that makes the shortest span about 1, then d^k/du^k = 2^(e k) d^k/dv^k
+        widths = k[s[rows] + 1] - k[s[rows]]
+        e = min(-exponent(widths[widths > 0]) if (widths > 0).any() else 0,
+                1000 - exponent(k))
+        if e > 0:
+            with np.errstate(over="ignore", invalid="ignore"):
+                again = _derivatives(np.ldexp(k, e), p, s[rows], np.ldexp(x[rows], e), n)
+                for kk in range(1, n + 1):
+                    again[:, kk] = np.ldexp(again[:, kk], e * kk)
+            out[rows] = again
+    return out
+
+
+def _derivatives(k: FloatArray, p: int, s: NDArray[np.intp], x: FloatArray,
+                 n: int) -> FloatArray:
     m = x.size
     ndu = np.zeros((p + 1, p + 1, m))
     ndu[0, 0] = 1.0
@@ -245,6 +267,7 @@ def design_matrix(knots: ArrayLike, degree: int, u: ArrayLike, *, nu: int = 0,
     n = k.size - p - 1
     if n < p + 1:
         raise KnotVectorError(f"knots too short for degree {p}: {k.size} entries")
+    check_increasing(k, "knots", KnotVectorError, strict=False)
     a, b = k[p], k[n]
     if not extrapolate and x.size and (x.min() < a or x.max() > b):
         bad = x[(x < a) | (x > b)][0]

@@ -398,7 +398,7 @@ class BezierCurve:
         """The Bezier form of a single-span B-spline curve (e.g. a ``bezier_segments`` piece)."""
         if not isinstance(curve, BSplineCurve):
             raise InputTypeError(
-                f"from_bspline needs a BSplineCurve, got {type(curve).__name__}"
+                f"curve: from_bspline needs a BSplineCurve, got {type(curve).__name__}"
             )
         pieces = curve.bezier_segments()
         if len(pieces) != 1:
@@ -508,6 +508,16 @@ def join(first: BezierCurve, second: BezierCurve, continuity: JoinKind = "G1", *
             raise NonFiniteError(
                 f"the joined curve's control_points[1] = {ctrl[1].tolist()} leaves the float"
                 " range; scale the curves down or pass a smaller ratio"
+            )
+        if np.array_equal(ctrl[1], end):
+            # the leg is below the resolution of the join point's coordinates: the new
+            # control point rounds onto the join point and the join would not be G1
+            moved = length if continuity == "G1" else norm * abs(f_first / f_second)
+            raise TangentError(
+                f"a {continuity} join needs second's first leg of length {fmt(moved)}, which"
+                f" vanishes next to the join point's coordinates (up to"
+                f" {fmt(float(np.abs(end).max()))}): control_points[1] would round onto"
+                " control_points[0]; pass a larger ratio (G1) or scale the curves alike"
             )
     return BezierCurve._fast(ctrl, second.weights, *second.interval)
 

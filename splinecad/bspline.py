@@ -126,8 +126,8 @@ class BSplineCurve(CurveOperations, CurveGeometry):
         n = ctrl.shape[0]
         if n < p + 1:
             raise DimensionError(
-                f"a curve of degree {p} needs at least degree + 1 = {p + 1} control points,"
-                f" got {n}"
+                f"control_points: a curve of degree {p} needs at least degree + 1 = {p + 1}"
+                f" control points, got {n}"
             )
         k = as_float_array(knots, "knots", finite=False)
         if k.ndim != 1:

@@ -94,7 +94,10 @@ def _blending(t: FloatArray, a: float, b: float, n: int) -> FloatArray:
     one, zero = np.ones_like(tau), np.zeros_like(tau)
     if n == 0:
         h00 = (2 * tau - 3) * tau * tau + 1
-        terms = [h00, 1 - h00, ((tau - 2) * tau + 1) * tau, (tau - 1) * tau * tau]
+        # h01 in its own Horner form: 1 - h00 cancels near tau = 0 (h01 ~ 3 tau^2 is then
+        # far below 1, and 1 - h00 rounds it relative to 1)
+        terms = [h00, (3 - 2 * tau) * tau * tau, ((tau - 2) * tau + 1) * tau,
+                 (tau - 1) * tau * tau]
         scale = [1.0, 1.0, dt, dt]
     elif n == 1:
         d00 = 6 * (tau - 1) * tau

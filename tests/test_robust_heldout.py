@@ -171,3 +171,100 @@ def test_periodic_fits_refuse_only_what_floats_cannot_hold() -> None:
     # chord parameters close to the float range are scaled so the closed curve exists
     c = interpolate_curve(SQUARE * 1e308, closed=True)
     assert np.isfinite(c.knots).all()
+
+
+# -- later kinds of the same run ----------------------------------------------------------
+def test_join_refuses_a_leg_that_rounds_away() -> None:
+    # index 9081 (and 8773 for C1): second's leg of 1.36 next to a join point at 1.8e121
+    # rounded onto the join point: the "G1" result had a zero first leg (cos = NaN)
+    from splinecad import bezier
+    from splinecad.bezier import BezierCurve
+    from splinecad.errors import TangentError
+
+    first = BezierCurve([[-3.2e120], [-1.7e121], [8.6e120], [-1.9e121], [-1.8e121]],
+                        weights=[4.0, 4.9, 2.1, 2.6, 2.4])
+    second = BezierCurve([[-643.53], [-642.17], [-642.40], [-643.29], [-643.49]])
+    with pytest.raises(TangentError, match="G1 join needs .* vanishes next to the join point"):
+        bezier.join(first, second, "G1")
+    big = bezier.join(first, second, "G1", ratio=1.0)  # a leg as long as first's: fine
+    assert big.control_points[1, 0] != big.control_points[0, 0]
+
+
+def test_hermite_h01_is_accurate_near_the_start() -> None:
+    # index 1457: h01 = 1 - h00 cancelled near tau = 0 (relative error 5e-14)
+    from fractions import Fraction
+
+    from splinecad import hermite
+
+    t = np.array([2.1555251902236043, 2.129083790454281 + 1e-9])
+    got = hermite.blending_functions(t, 2.129083790454281, 3.129083790454281, n=0)
+    for x, row in zip(t, got):
+        s = (Fraction(float(x)) - Fraction(2.129083790454281)) / (
+            Fraction(3.129083790454281) - Fraction(2.129083790454281))
+        exact = float(3 * s ** 2 - 2 * s ** 3)
+        assert abs(row[1] - exact) <= 8 * np.finfo(float).eps * exact
+
+
+def test_basis_derivatives_on_tiny_spans_overflow_to_signed_inf_not_nan() -> None:
+    # index 7167 / 8226: spans of 1.6e-307 and 5e-251: D^2 and D^5 (~ width^-k) overflowed
+    # on the way and came out NaN (and inf where the exact value is 0)
+    K = [0.0] * 4 + [1.557551700955041e-307] * 4
+    u = np.array([1.557551700955041e-307, 9.777000223704295e-308])
+    d = basis.design_matrix(K, 3, u, nu=2).toarray()
+    assert not np.isnan(d).any()
+    # at s = 1: N0'' = 6 (1 - s) / h^2 = 0, N1'' = (18 s - 12) / h^2 > 0, N2'' < 0, N3'' > 0
+    assert d[0].tolist() == [0.0, np.inf, -np.inf, np.inf]
+    K2 = [-1.8459661431705566e-243] * 8 + [-1.845966092943353e-243] * 8
+    u2 = np.array([-1.845966092943353e-243, -1.8459661431705563e-243])
+    out = basis.basis_function_derivatives(K2, 7, knots.find_span(K2, 7, u2), u2, 5)
+    assert not np.isnan(out).any()
+    # same values as on the knots scaled to unit span, times width^-k (exact powers of 2)
+    e = 830
+    ref = basis.basis_function_derivatives(np.ldexp(K2, e), 7, knots.find_span(K2, 7, u2),
+                                           np.ldexp(u2, e), 5)
+    with np.errstate(over="ignore"):
+        for k in range(6):
+            assert np.array_equal(out[:, k], np.ldexp(ref[:, k], e * k))
+
+
+def test_operations_keep_tiny_homogeneous_points() -> None:
+    # index 222 / 9032: coordinates 1e-130 with weights 1e-230: P w underflowed and refine
+    # / split moved the curve by 0.2% of its size
+    rng = np.random.default_rng(5)
+    P = rng.uniform(-1, 1, (8, 1)) * 1e-130
+    W = 10.0 ** rng.uniform(-232, -227, 8)
+    K = np.sort(rng.uniform(-7, -6.6, 11))
+    c = BSplineCurve(P, K, 2, weights=W)
+    a, b = c.domain
+    u = np.linspace(a, b, 33)
+    for new in (c.refine([a + 0.3 * (b - a), a + 0.6 * (b - a)]),
+                c.insert_knot(a + 0.5 * (b - a), 2), c.elevate_degree()):
+        assert np.abs(new(u) - c(u)).max() <= 1e-13 * np.abs(P).max()
+    left, right = c.split(a + 0.4 * (b - a))
+    for piece in (left, right):
+        x = np.linspace(*piece.domain, 9)
+        assert np.abs(piece(x) - c(x)).max() <= 1e-13 * np.abs(P).max()
+
+
+def test_messages_name_the_argument() -> None:
+    from splinecad.bezier import BezierCurve
+    from splinecad.errors import SplineError
+
+    with pytest.raises(SplineError, match="^curve: "):
+        BezierCurve.from_bspline(3)  # type: ignore[arg-type]
+    with pytest.raises(SplineError, match="knots"):
+        basis.design_matrix([2, 2, 2, 1, 0, 0, 0], 2, [0.5])
+    with pytest.raises(SplineError, match="^control_points: "):
+        BSplineCurve([[0.0, 0.0]], [0, 0, 0, 0, 1, 1, 1, 1], 3)
+
+
+def test_referee_compares_pieces_from_their_own_side_of_a_jump() -> None:
+    # index 6816: a degree-1 curve with double knots (jumps); bezier_segments' piece ends
+    # (left limits) were compared with the curve's right value after the jump
+    from splinecad.validation.fuzz.oracles import _same_geometry
+
+    c = BSplineCurve([[0.0], [1.0], [5.0], [6.0]], [0, 0, 1, 1, 2, 2], 1)
+    first = c.bezier_segments()[0]
+    assert _same_geometry(first, c, [0.0, 0.5, 1.0], [MPF(0)], "bezier_segments") == []
+    wrong = BSplineCurve([[0.0], [1.5]], [0, 0, 1, 1], 1)
+    assert _same_geometry(wrong, c, [0.0, 0.5, 1.0], [MPF(0)], "bezier_segments")

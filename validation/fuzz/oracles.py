@@ -75,16 +75,23 @@ def _samples(curve: BSplineCurve, rng: np.random.Generator, count: int) -> list[
 def _same_geometry(new: BSplineCurve, old: BSplineCurve, xs: list[float], mag: list[Any],
                    label: str, reflect: tuple[float, float] | None = None,
                    order: int = 0) -> list[Problem]:
-    """Exact new(x) against exact old(x) (or old(a + b - x), or old's ``order``-th derivative)."""
+    """Exact new(x) against exact old(x) (or old(a + b - x), or old's ``order``-th derivative).
+
+    ``new`` takes its right limits inside its domain and its left limit at its end
+    (as every curve): at a knot where ``old`` jumps (multiplicity degree + 1) ``old``
+    is taken from the same side (from the other side when reflected).
+    """
+    end = new.domain[1]
     for x in xs:
         rn = reference(new, x, 0)
+        at_end = x == end
         if reflect is not None:
             xo = MPF(reflect[0]) + MPF(reflect[1]) - MPF(x)
-            ro = reference(old, xo, 1)
+            ro = reference(old, xo, 1, "right" if at_end else "left")
             extra = [4 * EPS * max(abs(reflect[0]), abs(reflect[1])) * (abs(v) + bd / ro.gamma)
                      for v, bd in zip(ro.value[1], ro.bound[1])]
         else:
-            ro = reference(old, x, order)
+            ro = reference(old, x, order, "left" if at_end else "right")
             extra = [0] * old.dim
         vo = ro.value[order]
         bo = ro.bound[order] if order else [0] * old.dim
