@@ -75,10 +75,12 @@ def vector_norm(x: ArrayLike, axis: int | None = None, keepdims: bool = False) -
 
     Examples
     --------
-    >>> float(vector_norm([3e200, 4e200])), float(vector_norm([[3e-200], [4e-200]]))
-    (5e+200, 5e-200)
-    >>> vector_norm([[3e200, 4e200], [0.0, 1.0]], axis=1, keepdims=True).tolist()
-    [[5e+200], [1.0]]
+    >>> big, small = 2.0 ** 600, 2.0 ** -600
+    >>> float(vector_norm([3 * big, 4 * big])) == 5 * big, float(vector_norm([[3e-200], [4e-200]]))
+    (True, 5e-200)
+    >>> n = vector_norm([[3 * big, 4 * big], [0.0, 1.0]], axis=1, keepdims=True)
+    >>> n.shape, (n / [[big], [1.0]]).tolist()
+    ((2, 1), [[5.0], [1.0]])
     """
     arr = np.asarray(x, dtype=np.float64)
     if axis is None:
@@ -128,10 +130,10 @@ def rescaled(curve: Any) -> tuple[Any, int]:
     Examples
     --------
     >>> from splinecad import BSplineCurve
-    >>> c = BSplineCurve([[0.0, 0.0], [3e200, 4e200]], [0, 0, 1, 1], 1)
+    >>> c = BSplineCurve([[0.0, 0.0], [3 * 2.0**700, 4 * 2.0**700]], [0, 0, 1, 1], 1)
     >>> small, e = rescaled(c)
-    >>> float(np.ldexp(small.length(), e)) == c.length() == 5e200
-    True
+    >>> e, float(np.ldexp(small.length(), e)) == c.length() == 5 * 2.0**700
+    (703, True)
     """
     ctrl = curve.periodic_control_points if curve.is_periodic else curve.control_points
     e = exponent(ctrl)
