@@ -284,8 +284,12 @@ def test_join_of_opposite_huge_legs():
     big = 1e308
     a = BezierCurve([[-big, 0.0], [big, 0.0]])          # the leg 2e308 overflows
     b = BezierCurve([[big, 0.0], [big, 1.0], [0.0, 1.0]])
-    q = join(a, b, "G1").control_points
-    assert q[1].tolist() == [big, 0.0]   # big + 1 along the unit leg
+    # second's leg (length 1) rounds onto the join point next to 1e308: not a G1 join
+    # (issue 10, held-out fuzz), refused with the reason
+    with pytest.raises(TangentError, match="vanishes next to the join point"):
+        join(a, b, "G1")
+    q = join(a, b, "G1", ratio=1e-10).control_points  # a leg of 2e298 along the 2e308 one
+    assert q[1, 1] == 0.0 and big < q[1, 0] < np.inf
     with pytest.raises(NonFiniteError, match="leaves the float range"):
         join(a, b, "C1")     # the C1 leg (derivative ratio) is beyond the float range
 
