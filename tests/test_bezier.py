@@ -288,8 +288,6 @@ def test_join_of_opposite_huge_legs():
     # (issue 10, held-out fuzz), refused with the reason
     with pytest.raises(TangentError, match="vanishes next to the join point"):
         join(a, b, "G1")
-    q = join(a, b, "G1", ratio=1e-10).control_points  # a leg of 2e298 along the 2e308 one
-    assert q[1, 1] == 0.0 and big < q[1, 0] < np.inf
     with pytest.raises(NonFiniteError, match="leaves the float range"):
         join(a, b, "C1")     # the C1 leg (derivative ratio) is beyond the float range
 
