@@ -304,7 +304,7 @@ class CurveOperations:
                 )
 
     def _elevate_once(self) -> BSplineCurve:
-        from . import _kernels
+        from . import _elevate
 
         p = self._degree
         data = self._eval_data()
@@ -328,13 +328,13 @@ class CurveOperations:
             starts = np.flatnonzero(np.diff(dom) > 0)
             bp = np.ascontiguousarray(np.concatenate([dom[starts], dom[-1:]]))
             bpidx = np.ascontiguousarray((starts + p).astype(np.int64))
-            hom = _kernels.elevate_once(np.ascontiguousarray(hom_big), big, p, bp, bpidx,
+            hom = _elevate.elevate_once(np.ascontiguousarray(hom_big), big, p, bp, bpidx,
                                         ext2, n2)
             return self._closed_from_hom(hom, tau2, p + 1)
         d, m = _knots.multiplicities(self._knots)
         k2 = np.repeat(d, m + 1)
         n2 = k2.size - p - 2
-        hom = _kernels.elevate_once(self._op_hom(), self._knots, p, data["bp"], data["bpidx"],
+        hom = _elevate.elevate_once(self._op_hom(), self._knots, p, data["bp"], data["bpidx"],
                                     k2, n2)
         return self._from_hom(hom, k2, p + 1)
 
