@@ -315,8 +315,12 @@ class CurveOperations:
             tau2 = np.repeat(d, m + 1)
             n2 = tau2.size - int(m[0] + 1)
             ext2 = _knots.periodic_extension(tau2, p + 1, n2)
-            # the curve as an open B-spline on a wider periodic extension of its knots: the
-            # new knots outside the domain are then knots of it (the same floats
+            if self._exact_seam():  # spans of the neighbouring periods shifted exactly
+                hom = _elevate.elevate_once(self._op_hom(), self._knots, p, data["bp"],
+                                            data["bpidx"], ext2, n2, self.period or 0.0)
+                return self._closed_from_hom(hom, tau2, p + 1)
+            # otherwise the curve as an open B-spline on a wider periodic extension of its
+            # knots: the new knots outside the domain are then knots of it (the same floats
             # tau[r] + q * period), so no span is shifted by a period, which need not be
             # exact in floating point (a seam at -1 with a period of 5e16)
             n = self._n_cyclic
