@@ -33,10 +33,11 @@ _LAZY = {
     "continuity_at": "continuity",
     "join_continuity": "continuity",
     "interpolate_curve": "fitting",
+    "approximate_curve": "approximate",
 }
 _LAZY_MODULES = {"occ", "step", "strategies", "plot", "continuity", "interpolate",
                  "bezier", "hermite", "cardinal", "cli", "conics", "length", "geometry",
-                 "projection", "fitting"}
+                 "projection", "fitting", "approximate"}
 
 __all__ = ["BSplineCurve", "SplineError", "basis", "errors", "hermite", "knots", *sorted(_LAZY)]
 

@@ -33,6 +33,8 @@ __all__ = [
     "InterpolationError",
     "ParameterError",
     "TangentError",
+    "ApproximationError",
+    "ToleranceError",
     "TensionError",
     "OCCTError",
     "OCCTLimitError",
@@ -113,6 +115,33 @@ class ParameterError(InterpolationError):
 
 class TangentError(InterpolationError):
     """Tangents have the wrong shape or are missing for the chosen end condition."""
+
+
+class ApproximationError(InterpolationError):
+    """No curve within the tolerance was found (within the control-point budget).
+
+    ``tol`` is the tolerance asked for, ``deviation`` the smallest maximum
+    distance reached and ``n_control`` the control-point count it was
+    reached with.
+    """
+
+    def __init__(self, message: str, *, tol: float, deviation: float, n_control: int) -> None:
+        super().__init__(message)
+        self.tol = float(tol)
+        self.deviation = float(deviation)
+        self.n_control = int(n_control)
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (_approximation_error, (str(self), self.tol, self.deviation, self.n_control))
+
+
+def _approximation_error(message: str, tol: float, deviation: float,
+                         n_control: int) -> ApproximationError:
+    return ApproximationError(message, tol=tol, deviation=deviation, n_control=n_control)
+
+
+class ToleranceError(SplineError):
+    """A tolerance or a budget argument is not a finite positive number (or count)."""
 
 
 class TensionError(SplineError):

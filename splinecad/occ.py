@@ -579,9 +579,17 @@ _OPS = frozenset({"occ_continuity", "occ_derivatives", "occ_increase_degree", "o
                   "occ_interpolate", "occ_is_cn", "occ_remove_knot"})
 
 
+#: OCCT's approximation of points (GeomAPI_PointsToBSpline), in occ_ops_fit.
+_FIT_OPS = frozenset({"occ_approximate"})
+
+
 def __getattr__(name: str) -> Any:
     if name in _OPS:
         from . import occ_ops
 
         return getattr(occ_ops, name)
+    if name in _FIT_OPS:
+        from . import occ_ops_fit
+
+        return getattr(occ_ops_fit, name)
     raise AttributeError(f"module 'splinecad.occ' has no attribute {name!r}")

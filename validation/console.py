@@ -32,7 +32,7 @@ SHORT = {
     "local-control": "locl", "collinear": "coll", "coincident": "coin",
     "insert-knot": "insk", "elevate-degree": "elev", "interpolation": "intp",
     "family": "fam", "step-roundtrip": "step", "length": "len", "geometry": "geom",
-    "closest-point": "near", "conics": "coni",
+    "closest-point": "near", "conics": "coni", "approximation": "appr",
 }
 
 

@@ -57,6 +57,10 @@ KINDS: dict[str, Kind] = {k.name: k for k in (
          " same doubles performs within it -- typically taking every copy of a knot of"
          " multiplicity degree - 1 out of a refined curve -- or its result moves the curve by"
          " more than the tolerance."),
+    Kind("approximation", "OCCT's GeomAPI_PointsToBSpline misses its own tolerance",
+         "GeomAPI_PointsToBSpline(points, degree, degree, C2, Tol3D) returns a curve farther"
+         " than Tol3D from some of the points (measured with the global closest point),"
+         " while splinecad's approximate_curve at the same tolerance is within it."),
     Kind("periodic-interpolation", "OCCT's periodic interpolation is only C1 at the seam",
          "GeomAPI_Interpolate(periodic=True) builds a cubic with seam multiplicity 2, so"
          " D2 jumps at the seam (cadquery issue #1818); the C2 periodic interpolant is the"

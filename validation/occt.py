@@ -222,3 +222,13 @@ def toolkit_ops() -> Any:
         return importlib.import_module("splinecad.occ_ops_geometry")
     except ImportError:
         return None
+
+
+def fit_ops() -> Any:
+    """:mod:`splinecad.occ_ops_fit` (GeomAPI_PointsToBSpline), or None."""
+    if not available():
+        return None
+    try:
+        return importlib.import_module("splinecad.occ_ops_fit")
+    except ImportError:
+        return None

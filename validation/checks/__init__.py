@@ -11,7 +11,7 @@ import traceback
 from collections.abc import Callable
 
 from ..cases import Case
-from . import continuity, evaluation, families, operations, properties, removal, toolkit
+from . import continuity, evaluation, families, fitting, operations, properties, removal, toolkit
 from .base import ERROR, TOL, CheckResult, Context
 
 Check = Callable[[Context], CheckResult]
@@ -38,6 +38,7 @@ CHECKS: dict[str, Check] = {
     "geometry": toolkit.geometry,
     "closest-point": toolkit.closest_point,
     "conics": toolkit.conics,
+    "approximation": fitting.approximation,
 }
 
 __all__ = ["CHECKS", "TOL", "CheckResult", "Context", "run_checks"]

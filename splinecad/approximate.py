@@ -1,0 +1,493 @@
+"""Least-squares approximation within a tolerance: ``approximate_curve`` (The NURBS Book, 9.4).
+
+For a given number of control points the curve is the least-squares fit of
+the points at their parameters (The NURBS Book 9.4.1: an open curve
+interpolates the first and the last point, the interior control points solve
+the normal equations; a closed curve is the periodic least-squares fit of
+all the points).  Its knots follow the averaging idea of The NURBS Book
+eq. 9.68/9.69 -- every span holds the same number of parameters -- placed at
+fractional positions in the parameter sequence (``j * m / spans``), so that
+evenly spread parameters give uniform knots.  Each fit is followed by
+parameter correction (Hoschek's intrinsic parametrization): every point's
+parameter moves to its foot point on the curve (Newton on
+``C'(u) . (C(u) - Q) = 0``) and the curve is fitted again, while the largest
+distance keeps falling.
+
+The deviation of a fit is the largest distance from a point to the curve,
+measured at the point's foot parameter: an upper bound of its distance to the
+curve's closest point.  The number of control points is searched upwards
+(one at a time below 20, then by at least 10 % and at most double, guided by
+the error's decay ``h^(degree + 1)``) until the deviation is within ``tol``,
+then bisected down to the smallest count in the last step that stays within
+it.  The result is the fit with that count.
+
+Examples
+--------
+>>> import numpy as np
+>>> from splinecad import approximate_curve
+>>> t = np.linspace(0, np.pi, 200)
+>>> pts = np.c_[np.cos(t), np.sin(t)]
+>>> c = approximate_curve(pts, tol=1e-4)
+>>> c.degree, c.n_control
+(3, 6)
+>>> u, _, d = c.closest_point(pts)
+>>> bool(d.max() <= 1e-4)
+True
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._inputs import as_degree, as_float_array, fmt
+from .bspline import BSplineCurve
+from .errors import (
+    ApproximationError,
+    DimensionError,
+    InputTypeError,
+    InterpolationError,
+    ParameterError,
+    ToleranceError,
+)
+
+__all__ = ["approximate_curve"]
+
+FloatArray = NDArray[np.float64]
+
+#: Below this many control points the search steps by one (so knots that the
+#: placement can find, e.g. uniform ones, are found exactly).
+_STEP_ONE_BELOW = 20
+_EPS = float(np.finfo(float).eps)
+#: Rounds of parameter correction per count at most.
+_CORRECTIONS = 8
+
+
+@dataclass
+class _Fit:
+    n: int
+    ctrl: FloatArray        # normalized control points
+    knots: FloatArray       # flat (open) or one period (closed)
+    u: FloatArray           # the points' foot parameters
+    dist: FloatArray        # the points' distances (normalized)
+    deviation: float        # in the caller's units
+
+
+def approximate_curve(points: ArrayLike, *, tol: float, degree: int = 3,
+                      parameters: str | ArrayLike = "chord", closed: bool = False,
+                      max_control_points: int | None = None) -> BSplineCurve:
+    """A B-spline of ``degree`` within ``tol`` of every point, with few control points.
+
+    Parameters
+    ----------
+    points : (m, dim) array_like
+        At least ``degree + 1`` points (closed: do not repeat the first point
+        at the end).
+    tol : float
+        The largest distance allowed from any point to the curve (> 0, in the
+        points' units).
+    degree : int
+        Any degree >= 1 (cubic by default).
+    parameters : {"chord", "centripetal", "uniform"} or array_like
+        The initial parameter of each point (``m + 1`` values when ``closed``:
+        the last one is where the loop closes), strictly increasing; parameter
+        correction moves them to the foot points.
+    closed : bool
+        A periodic curve, C^(degree - 1) at the seam too, fitted to all the
+        points by periodic least squares.
+    max_control_points : int, optional
+        Stop the search there (at least ``degree + 1``); by default it may go
+        up to one control point per point (interpolation).
+
+    Returns
+    -------
+    BSplineCurve
+        Clamped (open: through the first and the last point) or periodic,
+        non-rational.
+
+    Raises
+    ------
+    ApproximationError
+        When ``max_control_points`` (or one control point per point) is
+        reached and the deviation is still above ``tol``; ``tol``,
+        ``deviation`` and ``n_control`` are attributes and in the message.
+    ToleranceError
+        ``tol`` is not a finite number > 0, or ``max_control_points`` is not
+        an integer >= ``degree + 1``.
+    InterpolationError, ParameterError, DimensionError, DegreeError
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from splinecad import approximate_curve
+    >>> t = np.linspace(0, 2 * np.pi, 100, endpoint=False)
+    >>> ring = approximate_curve(np.c_[np.cos(t), np.sin(t)], tol=1e-3, closed=True)
+    >>> ring.is_periodic, ring.n_control
+    (True, 6)
+    >>> try:
+    ...     approximate_curve(np.c_[np.cos(t), np.sin(t)], tol=1e-9, max_control_points=8)
+    ... except splinecad.errors.ApproximationError as exc:
+    ...     print(exc.n_control, exc.deviation > 1e-9)
+    8 True
+    """
+    from .interpolate import point_parameters
+
+    p = as_degree(degree)
+    pts = as_float_array(points, "points")
+    if pts.ndim != 2 or pts.shape[1] < 1 or pts.shape[0] < 1:
+        raise DimensionError(f"points must have shape (m, dim), got {pts.shape}")
+    m, _ = pts.shape
+    if m < p + 1:
+        raise InterpolationError(f"degree {p} needs at least degree + 1 = {p + 1} points,"
+                                 f" got {m}")
+    tol_f = _tolerance(tol)
+    cap = m
+    if max_control_points is not None:
+        if isinstance(max_control_points, bool) or not isinstance(
+                max_control_points, (int, np.integer)):
+            raise ToleranceError(f"max_control_points must be an integer, got"
+                                 f" {max_control_points!r}")
+        if int(max_control_points) < p + 1:
+            raise ToleranceError(f"max_control_points must be >= degree + 1 = {p + 1},"
+                                 f" got {int(max_control_points)}")
+        cap = min(cap, int(max_control_points))
+    if isinstance(parameters, str) and parameters not in ("chord", "centripetal", "uniform"):
+        raise ParameterError(f"parameters must be 'chord', 'centripetal', 'uniform' or an"
+                             f" array, got {parameters!r}")
+    u = point_parameters(pts, parameters, closed=bool(closed))  # type: ignore[arg-type]
+    want = m + 1 if closed else m
+    if u.shape != (want,):
+        raise ParameterError(f"parameters must have {want} values for {m} points"
+                             f"{' (closed: one more, where the loop closes)' if closed else ''},"
+                             f" got shape {u.shape}")
+    d = np.diff(u)
+    if not (d > 0).all():
+        i = int(np.argmax(~(d > 0)))
+        raise ParameterError(f"parameters must be strictly increasing: parameters[{i + 1}] ="
+                             f" {u[i + 1]!r} <= parameters[{i}] = {u[i]!r}"
+                             " (coincident consecutive points?)")
+    if closed and m < p + 1:
+        raise InterpolationError(f"a closed curve of degree {p} needs {p + 1} points, got {m}")
+    fitter = _Fitter(pts, u, p, bool(closed), tol_f)
+    fit = fitter.search(cap)
+    ctrl = fit.ctrl * fitter.scale + fitter.center
+    if closed:
+        return BSplineCurve.closed(ctrl, p, knots=fit.knots)
+    return BSplineCurve(ctrl, fit.knots, p)
+
+
+def _tolerance(tol: Any) -> float:
+    if isinstance(tol, bool) or not isinstance(tol, (int, float, np.integer, np.floating)):
+        raise InputTypeError(f"tol must be a number, got {tol!r}")
+    t = float(tol)
+    if not (np.isfinite(t) and t > 0):
+        raise ToleranceError(f"tol must be a finite number > 0, got {fmt(t)}")
+    return t
+
+
+class _Fitter:
+    """Least-squares fits with a given number of control points, and the count search."""
+
+    def __init__(self, pts: FloatArray, u: FloatArray, p: int, closed: bool,
+                 tol: float) -> None:
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        self.center = 0.5 * (lo + hi)
+        extent = float(np.abs(pts - self.center).max())
+        # a power of two: scaling is exact, so the fit is scale-invariant bit for bit
+        self.scale = 2.0 ** np.ceil(np.log2(extent)) if extent > 0 else 1.0
+        self.pts = pts
+        self.q = (pts - self.center) / self.scale
+        self.u0 = u
+        self.p = p
+        self.closed = closed
+        self.tol = tol
+        self.m = pts.shape[0]
+
+    # knots ---------------------------------------------------------------------------
+    def _at_fraction(self, x: FloatArray) -> FloatArray:
+        """The parameter sequence interpolated at fractional indices ``x``."""
+        u = self.u0
+        i = np.clip(np.floor(x).astype(np.intp), 0, u.size - 2)
+        a = x - i
+        return np.asarray((1 - a) * u[i] + a * u[i + 1])
+
+    def knots(self, n: int) -> FloatArray:
+        p, m = self.p, self.m
+        if self.closed:
+            # one period, n + 1 values from the first parameter to the closing one
+            x = np.arange(n + 1) * (m / n)
+            tau = self._at_fraction(x)
+            tau[0], tau[-1] = self.u0[0], self.u0[-1]
+            return tau
+        spans = n - p
+        if n == m:  # interpolation: eq. 9.8 (the fractional placement is ill-conditioned)
+            u = self.u0
+            inner = np.array([u[j: j + p].mean() for j in range(1, n - p)])
+        else:
+            x = np.arange(1, spans) * ((m - 1) / spans)
+            inner = self._at_fraction(x)
+        return np.concatenate([np.full(p + 1, self.u0[0]), inner, np.full(p + 1, self.u0[-1])])
+
+    def _extended(self, tau: FloatArray) -> FloatArray:
+        p = self.p
+        period = tau[-1] - tau[0]
+        n = tau.size - 1
+        return np.concatenate([tau[n - p:n] - period, tau, tau[1:p + 1] + period])
+
+    # one least-squares fit ----------------------------------------------------------
+    def _rows(self, knots: FloatArray, u: FloatArray) -> tuple[FloatArray, NDArray[np.intp]]:
+        """The non-zero basis values of each parameter (m, p + 1) and its first column."""
+        from scipy.interpolate import BSpline
+
+        p = self.p
+        if self.closed:
+            mat = BSpline.design_matrix(self._wrap(u, knots), self._extended(knots), p)
+        else:
+            mat = BSpline.design_matrix(u, knots, p)
+        vals = np.asarray(mat.data, dtype=np.float64).reshape(u.size, p + 1)
+        first = np.asarray(mat.indices, dtype=np.intp).reshape(u.size, p + 1)[:, 0]
+        return vals, first
+
+    def _wrap(self, u: FloatArray, tau: FloatArray) -> FloatArray:
+        a, b = tau[0], tau[-1]
+        w = a + np.mod(u - a, b - a)
+        w[w >= b] = a
+        return np.asarray(w)
+
+    def _solve(self, knots: FloatArray, u: FloatArray, n: int) -> FloatArray | None:
+        """The least-squares control points (normalized), None when the system is singular."""
+        p = self.p
+        q = self.q
+        vals, first = self._rows(knots, u)
+        cols = first[:, None] + np.arange(p + 1)[None, :]
+        rhs = q.copy()
+        if self.closed:
+            cols = cols % n
+            unknown = np.arange(n)
+        else:
+            if n == 2:
+                return np.vstack([q[0], q[-1]])
+            # the end points are interpolated: their columns go to the right-hand side
+            for end, point in ((0, q[0]), (n - 1, q[-1])):
+                rhs -= (vals * (cols == end)).sum(axis=1)[:, None] * point[None, :]
+            keep = (cols > 0) & (cols < n - 1)
+            vals = np.where(keep, vals, 0.0)
+            cols = np.where(keep, cols - 1, 0)
+            unknown = np.arange(n - 2)
+        k = unknown.size
+        x = None if self.closed else _banded_normal(vals, cols, rhs, k, p)
+        if x is None:
+            x = _general(vals, cols, rhs, k)
+        if x is None:
+            return None
+        if not np.isfinite(x).all():
+            return None
+        if self.closed:
+            return np.asarray(x)
+        return np.vstack([q[0], x, q[-1]])
+
+    def _curve(self, ctrl: FloatArray, knots: FloatArray) -> Any:
+        from scipy.interpolate import BSpline
+
+        if self.closed:
+            ext = self._extended(knots)
+            return BSpline(ext, np.vstack([ctrl, ctrl[: self.p]]), self.p, extrapolate=False)
+        return BSpline(knots, ctrl, self.p, extrapolate=False)
+
+    def _project(self, spline: Any, knots: FloatArray, u: FloatArray
+                 ) -> tuple[FloatArray, FloatArray]:
+        """Newton steps towards each point's foot parameter; distances (normalized)."""
+        q = self.q
+        a, b = (knots[0], knots[-1])
+        u = self._wrap(u, knots) if self.closed else u.copy()
+        dist = np.linalg.norm(spline(u) - q, axis=1)
+        for _ in range(4):
+            c0 = spline(u)
+            c1 = spline(u, 1)
+            c2 = spline(u, 2)
+            r = c0 - q
+            f = np.einsum("ij,ij->i", c1, r)
+            fp = np.einsum("ij,ij->i", c2, r) + np.einsum("ij,ij->i", c1, c1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                step = np.where(fp > 0, f / fp, 0.0)
+            nu = u - step
+            nu = self._wrap(nu, knots) if self.closed else np.clip(nu, a, b)
+            if not self.closed:  # the end points are interpolated at the ends
+                nu[0], nu[-1] = a, b
+            nd = np.linalg.norm(spline(nu) - q, axis=1)
+            # a step that does not go farther (to rounding: at the foot point the
+            # distance is flat, a strict test would stop Newton sqrt(eps) short of it)
+            better = nd <= dist + 8 * _EPS
+            if not better.any():
+                break
+            u = np.where(better, nu, u)
+            dist = np.where(better, nd, dist)
+            if np.abs(step).max() <= 4 * _EPS * (b - a):
+                break
+        return u, dist
+
+    def fit(self, n: int, knots: FloatArray | None = None) -> _Fit | None:
+        """The least-squares fit with n control points (on ``knots``, or placed ones)."""
+        knots = self.knots(n) if knots is None else knots
+        u = self.u0[:-1].copy() if self.closed else self.u0.copy()
+        best: _Fit | None = None
+        for _ in range(_CORRECTIONS):
+            ctrl = self._solve(knots, u, n)
+            if ctrl is None:
+                break
+            spline = self._curve(ctrl, knots)
+            u_new, dist = self._project(spline, knots, u)
+            dev = float(dist.max()) * self.scale
+            if best is not None and not dev < 0.9 * best.deviation:
+                if dev < best.deviation:
+                    best = _Fit(n, ctrl, knots, u_new, dist, dev)
+                break
+            best = _Fit(n, ctrl, knots, u_new, dist, dev)
+            if dev <= self.tol:
+                break
+            u = u_new
+        return best
+
+    def _ok(self, fit: _Fit | None) -> bool:
+        return fit is not None and fit.deviation <= self.tol
+
+    # the count search -----------------------------------------------------------------
+    def search(self, cap: int) -> _Fit:
+        p = self.p
+        n = p + 1
+        bad = p  # the largest count known to fail
+        last: _Fit | None = None
+        while True:
+            fit = self.fit(n)
+            if self._ok(fit):
+                assert fit is not None
+                good = fit
+                break
+            last = fit if fit is not None else last
+            bad = n
+            if n >= cap:
+                dev = last.deviation if last is not None else float("inf")
+                raise ApproximationError(
+                    f"no curve of degree {p} with at most {cap} control points is within"
+                    f" tol = {fmt(self.tol)} of the {self.m} points: the deviation reached is"
+                    f" {dev:.3e} with {n} control points"
+                    + (" (one per point: tol is below what float64 resolves here)"
+                       if cap == self.m else "; raise max_control_points or tol"),
+                    tol=self.tol, deviation=dev, n_control=n)
+            if n < _STEP_ONE_BELOW:
+                step = 1
+            else:
+                dev = fit.deviation if fit is not None else np.inf
+                guess = n * (dev / self.tol) ** (1.0 / (p + 1))
+                step = int(np.clip(np.ceil(guess) - n, max(1, n // 10), n))
+            n = min(n + step, cap)
+        while good.n - bad > 1:
+            mid = (good.n + bad) // 2
+            fit = self.fit(mid)
+            if self._ok(fit):
+                assert fit is not None
+                good = fit
+            else:
+                bad = mid
+        if good.n >= p + 3:  # knots where the error is: often fewer control points
+            start = self.fit(max(p + 1, good.n // 2))
+            if start is not None:
+                finer = self.refine(start, good.n - 1)
+                if finer is not None:
+                    good = finer
+        return good
+
+    def refine(self, fit: _Fit, limit: int) -> _Fit | None:
+        """Insert knots in the spans where the error is largest until within tol.
+
+        Each round inserts ``max(1, n // 20)`` knots, one in each of the worst
+        spans above ``tol`` (between the two middle parameters of the span's
+        points); None when ``limit`` control points would not do.
+        """
+        p = self.p
+        while True:
+            knots = fit.knots
+            br = knots if self.closed else knots[p: fit.n + 1]
+            span = np.clip(np.searchsorted(br, fit.u, side="right") - 1, 0, br.size - 2)
+            worst = np.zeros(br.size - 1)
+            np.maximum.at(worst, span, fit.dist)
+            counts = np.bincount(span, minlength=br.size - 1)
+            order = [int(i) for i in np.argsort(-worst)
+                     if worst[i] * self.scale > self.tol and counts[i] >= 2]
+            take = order[: max(1, fit.n // 20)]
+            if not take or fit.n + len(take) > limit:
+                return None
+            new = []
+            for i in take:
+                inside = np.sort(fit.u[span == i])
+                k = inside.size // 2
+                x = 0.5 * (inside[k - 1] + inside[k])
+                if br[i] < x < br[i + 1]:
+                    new.append(x)
+            if not new:
+                return None
+            grown = np.sort(np.concatenate([knots, new]))
+            nxt = self.fit(fit.n + len(new), grown)
+            if nxt is None:
+                return None
+            fit = nxt
+            if self._ok(fit):
+                return fit
+
+
+def _banded_normal(vals: FloatArray, cols: NDArray[np.intp], rhs: FloatArray, k: int,
+                   p: int) -> FloatArray | None:
+    """Banded Cholesky of the normal equations (as scipy's ``make_lsq_spline``), if well posed.
+
+    Refused (None) when the factorization fails or the band's smallest pivot is
+    below ``1e-8`` of the largest diagonal entry (the normal equations square
+    the conditioning: then the QR route is taken).
+    """
+    from scipy.linalg import cho_solve_banded, cholesky_banded
+
+    band = np.zeros((p + 1, k))
+    for a in range(p + 1):
+        ca = cols[:, a]
+        for b in range(a, p + 1):
+            band[b - a] += np.bincount(ca, vals[:, a] * vals[:, b], minlength=k)[:k]
+    b_rhs = np.zeros((k, rhs.shape[1]))
+    for a in range(p + 1):
+        for j in range(rhs.shape[1]):
+            b_rhs[:, j] += np.bincount(cols[:, a], vals[:, a] * rhs[:, j], minlength=k)[:k]
+    ab = band[: min(p, k - 1) + 1]
+    try:
+        chol = cholesky_banded(ab, lower=True)
+    except np.linalg.LinAlgError:
+        return None
+    if not chol[0].min() ** 2 > 1e-8 * ab[0].max():
+        return None
+    x = cho_solve_banded((chol, True), b_rhs)
+    return np.asarray(x) if np.isfinite(x).all() else None
+
+
+def _general(vals: FloatArray, cols: NDArray[np.intp], rhs: FloatArray,
+             k: int) -> FloatArray | None:
+    """QR least squares (dense; sparse LU of the augmented system when that is large)."""
+    m = vals.shape[0]
+    if m * k <= 4_000_000:
+        a = np.zeros((m, k))
+        np.add.at(a, (np.repeat(np.arange(m), vals.shape[1]), cols.ravel()), vals.ravel())
+        x, _, rank, _ = np.linalg.lstsq(a, rhs, rcond=None)
+        return np.asarray(x) if rank == k and np.isfinite(x).all() else None
+    from scipy.sparse import coo_array
+    from scipy.sparse.linalg import splu
+
+    rows = np.repeat(np.arange(m), vals.shape[1])
+    cc, vv = cols.ravel(), vals.ravel()
+    big = coo_array((np.concatenate([np.ones(m), vv, vv]),
+                     (np.concatenate([np.arange(m), rows, m + cc]),
+                      np.concatenate([np.arange(m), m + cc, rows]))),
+                    shape=(m + k, m + k)).tocsc()
+    try:
+        x = splu(big).solve(np.vstack([rhs, np.zeros((k, rhs.shape[1]))]))[m:]
+    except RuntimeError:  # exactly singular: a span without parameters
+        return None
+    return np.asarray(x) if np.isfinite(x).all() else None

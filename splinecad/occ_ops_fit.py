@@ -1,0 +1,113 @@
+"""OpenCASCADE's approximation of points, the reference side of ``approximate_curve``.
+
+``GeomAPI_PointsToBSpline`` (least squares with knot increase in
+``AppDef_BSplineCompute``) at a fixed degree, guarded as in
+:mod:`splinecad.occ`: finite 2-D/3-D points, no two consecutive points closer
+than OCCT's confusion distance, a degree OCCT's approximation accepts, and
+OCCT's failures raised as :class:`~splinecad.errors.OCCTError`.
+
+Examples
+--------
+>>> import numpy as np
+>>> from splinecad.occ_ops_fit import occ_approximate
+>>> t = np.linspace(0, np.pi, 50)
+>>> c = occ_approximate(np.c_[np.cos(t), np.sin(t)], tol=1e-4)
+>>> c.degree, c.dim, bool(np.allclose(c(c.domain[0]), [1, 0]))
+(3, 2, True)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._inputs import as_degree, as_float_array, fmt
+from ._scale import norm
+from .bspline import BSplineCurve
+from .errors import DegreeError, DimensionError, InterpolationError, ParameterError, ToleranceError
+from .occ import _construction, _from_geom
+
+__all__ = ["occ_approximate", "OCC_APPROX_MAX_DEGREE"]
+
+FloatArray = NDArray[np.float64]
+
+#: The highest degree OCCT's AppDef approximation accepts (AppParCurves' limit).
+OCC_APPROX_MAX_DEGREE = 14
+
+
+def occ_approximate(points: ArrayLike, *, tol: float, degree: int = 3,
+                    parameters: str | ArrayLike = "chord") -> BSplineCurve:
+    """OCCT's ``GeomAPI_PointsToBSpline`` at ``degree`` (min = max) and ``Tol3D = tol``.
+
+    The continuity asked is C2 (C``degree - 1`` below degree 3), as OCCT's
+    default.  ``parameters`` is OCCT's parametrization type
+    (``"chord"``, ``"centripetal"``, ``"uniform"``) or an array of the points'
+    parameters.
+
+    Raises
+    ------
+    DimensionError, DegreeError, ToleranceError, InterpolationError, ParameterError
+        On bad data, before OCCT sees it.
+    OCCTError
+        When OCCT's approximation fails.
+
+    Examples
+    --------
+    >>> occ_approximate([[0, 0], [1, 1], [2, 0], [3, 1], [4, 0]], tol=1e-6).n_control
+    5
+    """
+    from OCP.Approx import Approx_Centripetal, Approx_ChordLength, Approx_IsoParametric
+    from OCP.GeomAbs import GeomAbs_C0, GeomAbs_C1, GeomAbs_C2
+    from OCP.GeomAPI import GeomAPI_PointsToBSpline
+    from OCP.gp import gp_Pnt
+    from OCP.TColgp import TColgp_Array1OfPnt
+    from OCP.TColStd import TColStd_Array1OfReal
+
+    pts = as_float_array(points, "points", ndim=2)
+    n, dim = pts.shape
+    if dim not in (2, 3):
+        raise DimensionError(f"points must be 2-D or 3-D, got shape {pts.shape}")
+    p = as_degree(degree)
+    if p > OCC_APPROX_MAX_DEGREE:
+        raise DegreeError(f"OCCT's approximation takes degrees up to {OCC_APPROX_MAX_DEGREE},"
+                          f" got {p}")
+    if n < 2:
+        raise InterpolationError(f"points must hold at least 2 points, got {n}")
+    t = float(as_float_array(tol, "tol", ndim=0))
+    if not t > 0:
+        raise ToleranceError(f"tol must be > 0, got {fmt(t)}")
+    pts3 = np.hstack([pts, np.zeros((n, 1))]) if dim == 2 else pts
+    chords = norm(np.diff(pts3, axis=0), axis=1)
+    confusion = 1e-7 * max(1.0, float(np.abs(pts3).max()))
+    if (chords <= confusion).any():
+        i = int(np.argmax(chords <= confusion))
+        raise InterpolationError(f"points[{i}] and points[{i + 1}] are {fmt(chords[i])} apart"
+                                 f" (OCCT confuses points closer than {fmt(confusion)})")
+    arr = TColgp_Array1OfPnt(1, n)
+    for i, (x, y, z) in enumerate(pts3.tolist()):
+        arr.SetValue(i + 1, gp_Pnt(x, y, z))
+    cont = (GeomAbs_C0, GeomAbs_C1, GeomAbs_C2)[min(2, p - 1)]
+    if isinstance(parameters, str):
+        kinds = {"chord": Approx_ChordLength, "centripetal": Approx_Centripetal,
+                 "uniform": Approx_IsoParametric}
+        if parameters not in kinds:
+            raise ParameterError(f"parameters must be 'chord', 'centripetal', 'uniform' or an"
+                                 f" array, got {parameters!r}")
+        kind = kinds[parameters]
+        maker = _construction(lambda: GeomAPI_PointsToBSpline(arr, kind, p, p, cont, t),
+                              "approximation")
+    else:
+        prm = as_float_array(parameters, "parameters", ndim=1)
+        if prm.size != n or not (np.diff(prm) > 0).all():
+            raise ParameterError(f"parameters must be {n} strictly increasing values, got"
+                                 f" {prm.size} values")
+        harr = TColStd_Array1OfReal(1, n)
+        for i, x in enumerate(prm.tolist()):
+            harr.SetValue(i + 1, x)
+        maker = _construction(lambda: GeomAPI_PointsToBSpline(arr, harr, p, p, cont, t),
+                              "approximation")
+    if not maker.IsDone():
+        from .errors import OCCTError
+
+        raise OCCTError("GeomAPI_PointsToBSpline failed on these points")
+    return _from_geom(maker.Curve(), dim)

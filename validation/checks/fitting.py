@@ -1,0 +1,118 @@
+"""Fitting vs OCCT: approximation within a tolerance (``GeomAPI_PointsToBSpline``).
+
+* ``approximation`` (on the even case indices): points sampled from the case's curve (40 at equally
+  spaced parameters, consecutive coincident ones dropped) are approximated by
+  :func:`splinecad.approximate_curve` at ``tol = 1e-3`` of the curve's size,
+  degree ``min(case degree, 5)``, closed for a closed case.  The referee is
+  the global :meth:`~splinecad.BSplineCurve.closest_point` of every point on
+  the result: the largest distance must be within ``tol`` plus the rounding
+  of the distance itself (:func:`validation.tolerance.derivative_bounds` of
+  the point, D0).  OCCT's ``GeomAPI_PointsToBSpline`` at the same degree and
+  ``Tol3D = tol`` on the same points: both control-point counts are listed
+  (``extra["control_points"]``; where splinecad uses more, the excess is in
+  ``extra["more_control_points_than_occt"]``: a figure, not a failure, since
+  neither count is the minimum); OCCT's own largest distance above
+  ``tol`` is an OCCT discrepancy.  OCCT has no periodic approximation: closed
+  cases compare with OCCT's open approximation of the points with the first
+  one repeated at the end (counts listed, not judged), and the closed result's
+  seam must be C^(degree - 1) to the derivative bounds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from splinecad.errors import SplineError
+
+from .. import occt
+from ..tolerance import derivative_bounds
+from .base import CheckResult, Context, FloatArray, not_applicable, result
+
+#: Points sampled from each case's curve.
+N_POINTS = 40
+#: The tolerance, relative to the curve's size.
+REL_TOL = 1e-3
+#: OCCT's approximation is asked only up to this degree (AppDef's limit is 14).
+MAX_DEGREE = 5
+
+
+def _samples(ctx: Context) -> FloatArray:
+    c = ctx.curve
+    closed = c.is_periodic
+    u = np.linspace(ctx.a, ctx.b, N_POINTS + (1 if closed else 0))
+    if closed:
+        u = u[:-1]
+    pts = np.asarray(c(u))
+    keep = np.r_[True, np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-9 * ctx.scale]
+    pts = pts[keep]
+    if closed and len(pts) > 1 and np.linalg.norm(pts[-1] - pts[0]) <= 1e-9 * ctx.scale:
+        pts = pts[:-1]
+    return pts
+
+
+def approximation(ctx: Context) -> CheckResult:
+    """approximate_curve within tol (global closest point); no more poles than OCCT."""
+    from splinecad import approximate_curve
+
+    name = "approximation"
+    if ctx.case.index % 2:
+        return not_applicable(name, "run on the even case indices only (each approximation"
+                              " is a search over fits: it bounds the battery's time)")
+    c = ctx.curve
+    degree = min(c.degree, MAX_DEGREE)
+    pts = _samples(ctx)
+    closed = c.is_periodic
+    if len(pts) < degree + 2 or not c.size > 0:
+        return not_applicable(name, f"only {len(pts)} distinct sampled points")
+    tol = REL_TOL * c.size
+    fit = approximate_curve(pts, tol=tol, degree=degree, closed=closed)
+    u_ref, _, dist = fit.closest_point(pts)
+    rounding = float(derivative_bounds(fit, u_ref, 0)[..., 0].max())
+    dev = float(dist.max())
+    measured = dev / tol
+    allowed = 1.0 + rounding / tol
+    detail = (f"{len(pts)} points, degree {degree}, tol {tol:.3g}: {fit.n_control} control"
+              f" points, max distance {measured:.3f} tol (rounding {rounding:.1e})")
+    seam = 0.0
+    if closed:
+        a, b = fit.domain
+        right = fit.derivatives(a, degree - 1)
+        left = fit.derivatives(b, degree - 1, side="left")
+        bounds = derivative_bounds(fit, a, degree - 1) + derivative_bounds(fit, b, degree - 1,
+                                                                           side="left")
+        seam = float((np.linalg.norm(right - left, axis=-1) / bounds).max())
+        detail += f"; seam jump {seam:.2f} of its derivative bounds"
+    quantity = "max distance of a point to the approximation / tol"
+    ops = occt.fit_ops()
+    if ops is None or c.dim not in (2, 3):
+        res = result(name, measured, quantity, tol=allowed, count=len(pts),
+                     detail=detail + "; OCCT n/a")
+        return _seam(res, seam)
+    ref_pts = np.vstack([pts, pts[:1]]) if closed else pts
+    try:
+        ref = ops.occ_approximate(ref_pts, tol=tol, degree=degree)
+    except SplineError as exc:
+        res = result(name, measured, quantity, tol=allowed, count=len(pts),
+                     detail=detail + f"; OCCT refused: {exc}")
+        return _seam(res, seam)
+    occ_dev = float(ref.closest_point(ref_pts)[2].max()) / tol
+    detail += f"; OCCT {ref.n_control} control points, max distance {occ_dev:.3f} tol"
+    res = result(name, measured, quantity, tol=allowed, count=len(pts), detail=detail)
+    res.extra["control_points"] = {"splinecad": fit.n_control, "occt": ref.n_control}
+    if not closed and fit.n_control > ref.n_control:  # measured and listed, not judged
+        res.extra["more_control_points_than_occt"] = fit.n_control - ref.n_control
+        res.detail += " (splinecad uses more control points than OCCT)"
+    if occ_dev > 1.0 + 1e-6:
+        res.occt_discrepancy = (f"OCCT's GeomAPI_PointsToBSpline at Tol3D = {tol:.3g} is"
+                                f" {occ_dev:.3f} tol from the farthest point (its own"
+                                " tolerance is not met)")
+        res.occt_figure = occ_dev
+        res.discrepancy_kind = "approximation"
+    return _seam(res, seam)
+
+
+def _seam(res: CheckResult, seam: float) -> CheckResult:
+    if seam > 1.0:
+        res.status = "fail"
+        res.detail += " (the closed approximation is not C^(degree-1) at its seam)"
+    return res
