@@ -29,7 +29,7 @@ Examples
 >>> pts = np.c_[np.cos(t), np.sin(t)]
 >>> c = approximate_curve(pts, tol=1e-4)
 >>> c.degree, c.n_control
-(3, 6)
+(3, 10)
 >>> u, _, d = c.closest_point(pts)
 >>> bool(d.max() <= 1e-4)
 True
@@ -123,13 +123,14 @@ def approximate_curve(points: ArrayLike, *, tol: float, degree: int = 3,
     --------
     >>> import numpy as np
     >>> from splinecad import approximate_curve
+    >>> from splinecad.errors import ApproximationError
     >>> t = np.linspace(0, 2 * np.pi, 100, endpoint=False)
     >>> ring = approximate_curve(np.c_[np.cos(t), np.sin(t)], tol=1e-3, closed=True)
-    >>> ring.is_periodic, ring.n_control
-    (True, 6)
+    >>> ring.is_periodic, ring.periodic_control_points.shape[0]
+    (True, 8)
     >>> try:
     ...     approximate_curve(np.c_[np.cos(t), np.sin(t)], tol=1e-9, max_control_points=8)
-    ... except splinecad.errors.ApproximationError as exc:
+    ... except ApproximationError as exc:
     ...     print(exc.n_control, exc.deviation > 1e-9)
     8 True
     """

@@ -12,7 +12,20 @@ Closed curves: ``closed=True`` builds the periodic curve of degree p through
 the n points (the last parameter closes the loop at ``points[0]``), C^(p-1)
 everywhere, seam included: knots at the parameters for odd degrees and at the
 midpoints for even ones (Schoenberg-Whitney), and the cyclic collocation
-system.
+system.  With ``m`` tangents as well the curve has ``n + m`` control points
+and its period knots are the periodic averages of the parameter sequence in
+which each constrained parameter appears twice (``p`` consecutive values,
+centred on each entry for odd p and between two for even p: without tangents
+the same rule gives the parameters and the midpoints of uniform data); the
+seam is then the first of those knots, not ``points[0]``'s parameter.
+Degree 1 with tangents is refused: a closed polyline's tangent at a point is
+either side's chord, not a free vector.
+
+``knots=`` (open curves) replaces the averaged knots by a given clamped
+vector of ``n + m + p + 1`` knots -- e.g. OCCT's ``GeomAPI_Interpolate``
+knots, which sit at the parameters with a double knot at every interior
+point with a tangent -- so that two implementations can be compared on the
+same spline space.
 
 Tangents are derivatives with respect to the curve's parameter (as scipy's
 ``make_interp_spline`` boundary derivatives and OCCT's ``Load(..., False)``):
@@ -81,7 +94,7 @@ def _tangent_rows(tangents: Any, n_points: int, dim: int) -> tuple[NDArray[np.in
 
 def interpolate_curve(points: ArrayLike, *, degree: int = 3,
                       parameters: str | ArrayLike = "chord", tangents: Any = None,
-                      closed: bool = False) -> BSplineCurve:
+                      closed: bool = False, knots: ArrayLike | None = None) -> BSplineCurve:
     """The B-spline of ``degree`` through ``points`` (global interpolation).
 
     Parameters
@@ -95,11 +108,16 @@ def interpolate_curve(points: ArrayLike, *, degree: int = 3,
         The parameter of each point (``n + 1`` values when ``closed``: the last
         one is where the loop closes), strictly increasing.
     tangents : dict {index: (dim,)}, (2, dim) or (n, dim) array_like, optional
-        Derivatives ``C'(u_k)`` at any subset of the points (open curves): a
-        dict by point index, the two end tangents, or one row per point with
+        Derivatives ``C'(u_k)`` at any subset of the points: a dict by point
+        index, the two end tangents (open curves), or one row per point with
         NaN rows where there is none.
     closed : bool
-        A periodic curve, C^(degree - 1) at the seam too.
+        A periodic curve, C^(degree - 1) at the seam too (degree >= 2 when
+        there are tangents).
+    knots : array_like, optional
+        Open curves: a clamped knot vector from the first to the last
+        parameter with ``n + m + degree + 1`` entries (m tangents) instead of
+        the averaged one; the system must satisfy Schoenberg-Whitney.
 
     Raises
     ------
@@ -115,6 +133,11 @@ def interpolate_curve(points: ArrayLike, *, degree: int = 3,
     >>> c = interpolate_curve([[0, 0], [1, 1], [2, 0]], degree=2, tangents={1: [1.0, 0.0]})
     >>> c.n_control, bool(np.allclose(c.derivatives(c.domain[1] / 2, 1)[1], [1, 0]))
     (4, True)
+    >>> loop = interpolate_curve([[1, 0], [0, 1], [-1, 0], [0, -1]], closed=True,
+    ...                          parameters="uniform", tangents={0: [0.0, 1.5]})
+    >>> len(loop.periodic_control_points), bool(np.allclose(loop.derivatives(0.0, 1)[1],
+    ...                                                         [0, 1.5]))
+    (5, True)
     """
     from .interpolate import point_parameters
 
@@ -143,15 +166,41 @@ def interpolate_curve(points: ArrayLike, *, degree: int = 3,
                              f" {u[i + 1]!r} <= parameters[{i}] = {u[i]!r}"
                              " (coincident consecutive points?)")
     if closed:
-        if tangents is not None:
-            raise TangentError("tangents are supported for open curves only (closed=False)")
-        return _closed(pts, u, p)
+        if knots is not None:
+            raise InterpolationError("knots= is for open curves (closed=False)")
+        if isinstance(tangents, (list, tuple, np.ndarray)) and np.shape(tangents)[:1] == (2,) \
+                and n != 2:
+            raise TangentError("a closed curve has no end tangents: give a dict {index:"
+                               " vector} or one row per point (NaN rows where none)")
+        idx, tan = _tangent_rows(tangents, n, dim)
+        if idx.size == 0:
+            return _closed(pts, u, p)
+        if p == 1:
+            raise TangentError("degree 1 closed curves cannot take tangents (a polyline's"
+                               " tangent at a point is a chord's); use degree >= 2")
+        return _closed_tangents(pts, u, p, idx, tan)
     idx, tan = _tangent_rows(tangents, n, dim)
-    return _open(pts, u, p, idx, tan)
+    return _open(pts, u, p, idx, tan, None if knots is None else _given_knots(knots, u, p,
+                                                                              n + idx.size))
+
+
+def _given_knots(knots: ArrayLike, u: FloatArray, p: int, count: int) -> FloatArray:
+    from .errors import KnotVectorError
+
+    k = as_float_array(knots, "knots", ndim=1)
+    if k.size != count + p + 1:
+        raise KnotVectorError(f"knots must have n + m + degree + 1 = {count + p + 1} entries"
+                              f" ({count} control points), got {k.size}")
+    if (np.diff(k) < 0).any():
+        raise KnotVectorError("knots must be non-decreasing")
+    if not ((k[: p + 1] == u[0]).all() and (k[-p - 1:] == u[-1]).all()):
+        raise KnotVectorError(f"knots must be clamped at the first and last parameter"
+                              f" ({u[0]!r}, {u[-1]!r}) with multiplicity degree + 1 = {p + 1}")
+    return k
 
 
 def _open(pts: FloatArray, u: FloatArray, p: int, idx: NDArray[np.intp],
-          tan: FloatArray) -> BSplineCurve:
+          tan: FloatArray, given: FloatArray | None = None) -> BSplineCurve:
     from scipy.sparse import vstack
     from scipy.sparse.linalg import splu
 
@@ -161,7 +210,8 @@ def _open(pts: FloatArray, u: FloatArray, p: int, idx: NDArray[np.intp],
     seq = np.sort(np.concatenate([u, u[idx]]))
     big_n = seq.size  # control points
     inner = np.array([seq[j: j + p].mean() for j in range(1, big_n - p)])
-    knots = np.concatenate([np.full(p + 1, u[0]), inner, np.full(p + 1, u[-1])])
+    knots = np.concatenate([np.full(p + 1, u[0]), inner, np.full(p + 1, u[-1])]) \
+        if given is None else given
     rows = design_matrix(knots, p, u)
     if idx.size:
         rows = vstack([rows, design_matrix(knots, p, u[idx], nu=1)])
@@ -198,4 +248,43 @@ def _closed(pts: FloatArray, u: FloatArray, p: int) -> BSplineCurve:
         ctrl = solve(mat, pts)
     except np.linalg.LinAlgError as exc:
         raise InterpolationError(f"the closed interpolation system is singular ({exc})") from None
+    return BSplineCurve.closed(ctrl, p, knots=tau)
+
+
+def _closed_tangents(pts: FloatArray, u: FloatArray, p: int, idx: NDArray[np.intp],
+                     tan: FloatArray) -> BSplineCurve:
+    """The periodic interpolant with tangents: n + m control points, averaged knots."""
+    from scipy.linalg import solve
+
+    n = pts.shape[0]
+    period = u[-1] - u[0]
+    seq = np.sort(np.concatenate([u[:-1], u[idx]]))
+    big = seq.size
+    # periodic averages of p consecutive entries, centred on entry j (odd p) or between
+    # entries j and j + 1 (even p)
+    ext = np.concatenate([seq[-p:] - period, seq, seq[:p] + period])
+    start = p - (p - 1) // 2
+    tau = np.array([ext[start + j: start + j + p].mean() for j in range(big)])
+    tau = np.append(tau, tau[0] + period)
+    if (np.diff(tau) <= 0).any():
+        raise InterpolationError("the tangent constraints leave an empty knot span")
+    unit = BSplineCurve.closed(np.eye(big), p, knots=tau)
+    a, b = unit.domain
+
+    def wrap(x: FloatArray) -> FloatArray:
+        w = a + np.mod(x - a, period)
+        w[w >= b] = a
+        return np.asarray(w)
+    rows = unit(wrap(u[:-1]))
+    drows = unit.derivatives(wrap(u[idx]), 1)[:, 1]
+    mat = np.vstack([rows, drows])
+    try:
+        ctrl = solve(mat, np.vstack([pts, tan]))
+    except np.linalg.LinAlgError as exc:
+        raise InterpolationError(f"the closed interpolation system with tangents is singular"
+                                 f" ({exc}); tangents at neighbouring points may conflict"
+                                 ) from None
+    if not np.isfinite(ctrl).all():
+        raise InterpolationError("the closed interpolation system with tangents is singular")
+    del n
     return BSplineCurve.closed(ctrl, p, knots=tau)

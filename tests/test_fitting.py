@@ -71,11 +71,57 @@ def test_bad_input():
         interpolate_curve([[0, 0], [1, 1], [2, 0], [3, 1]], tangents=[[1.0, 0.0]])
     with pytest.raises(TangentError, match="outside"):
         interpolate_curve([[0, 0], [1, 1], [2, 0], [3, 1]], tangents={9: [1.0, 0.0]})
-    with pytest.raises(TangentError, match="open curves"):
-        interpolate_curve([[0, 0], [1, 1], [2, 0], [3, 1]], closed=True, tangents={0: [1, 0]})
+    with pytest.raises(TangentError, match="degree 1 closed curves cannot take tangents"):
+        interpolate_curve([[0, 0], [1, 1], [2, 0], [3, 1]], closed=True, degree=1,
+                          tangents={0: [1, 0]})
+    with pytest.raises(TangentError, match="no end tangents"):
+        interpolate_curve([[0, 0], [1, 1], [2, 0], [3, 1]], closed=True,
+                          tangents=[[1, 0], [0, 1]])
+    with pytest.raises(InterpolationError, match="knots= is for open curves"):
+        interpolate_curve([[0, 0], [1, 1], [2, 0], [3, 1]], closed=True, knots=[0] * 8)
     with pytest.raises(DegreeError):
         interpolate_curve([[0, 0], [1, 1], [2, 0], [3, 1]], degree=0)
     pts = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0], [3.0, 1.0]])
     pts.flags.writeable = False
     interpolate_curve(pts)
     assert pts.tolist() == [[0.0, 0.0], [1.0, 1.0], [2.0, 0.0], [3.0, 1.0]]
+
+
+@pytest.mark.parametrize("degree", [2, 3, 4, 5])
+def test_closed_with_tangents_is_smooth_and_meets_them(degree: int):
+    pts = _points(9, 3, seed=degree)
+    rng = np.random.default_rng(degree)
+    tans = {0: rng.normal(size=3) * 3, 4: rng.normal(size=3) * 3, 7: rng.normal(size=3) * 3}
+    c = interpolate_curve(pts, degree=degree, closed=True, tangents=tans)
+    assert c.is_periodic and len(c.periodic_control_points) == 9 + 3
+    u = np.concatenate([[0.0], np.cumsum(np.linalg.norm(
+        np.diff(np.vstack([pts, pts[:1]]), axis=0), axis=1))])
+    a, b = c.domain
+    x = a + np.mod(u[:-1] - a, b - a)
+    scale = np.abs(pts).max()
+    assert np.abs(c(x) - pts).max() <= 1e-11 * scale
+    d = c.derivatives(x[[0, 4, 7]], 1)[:, 1]
+    assert np.abs(d - np.array([tans[0], tans[4], tans[7]])).max() <= 1e-10 * scale
+    right = c.derivatives(a, degree - 1)
+    left = c.derivatives(b, degree - 1, side="left")
+    assert (np.abs(right - left).max(axis=1) <= 1e-9 * (np.abs(right).max(axis=1) + 1)).all()
+    # C^(degree-1) everywhere: simple interior knots only
+    tau = c.periodic_knots
+    assert tau is not None and (np.diff(tau) > 0).all()
+
+
+def test_given_knots_reproduce_occt_style_spaces():
+    pts = _points(7, 3)
+    u = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    # knots at the parameters, doubled at the interior point with a tangent (OCCT's layout)
+    k = np.r_[[u[0]] * 4, u[1], u[2], u[2], u[3:-1], [u[-1]] * 4]
+    tans = {0: [1.0, 0.0, 0.0], 2: [0.0, 1.0, 0.0], 6: [0.0, 0.0, 1.0]}
+    c = interpolate_curve(pts, parameters=u, tangents=tans, knots=k)
+    assert np.array_equal(c.knots, k)
+    assert np.abs(c(u) - pts).max() <= 1e-12 * np.abs(pts).max()
+    from splinecad.errors import KnotVectorError
+
+    with pytest.raises(KnotVectorError, match="entries"):
+        interpolate_curve(pts, parameters=u, tangents=tans, knots=k[:-1])
+    with pytest.raises(KnotVectorError, match="clamped"):
+        interpolate_curve(pts, parameters=u, tangents=tans, knots=k + 0.1)
