@@ -218,6 +218,10 @@ class _Fitter:
     def knots(self, n: int) -> FloatArray:
         p, m = self.p, self.m
         if self.closed:
+            if n == m and p % 2 == 0:  # interpolation, even degree: knots at the midpoints
+                u = self.u0
+                mid = 0.5 * (u[:-1] + u[1:])
+                return np.append(mid, mid[0] + (u[-1] - u[0]))
             # one period, n + 1 values from the first parameter to the closing one
             x = np.arange(n + 1) * (m / n)
             tau = self._at_fraction(x)

@@ -219,6 +219,9 @@ def _open(pts: FloatArray, u: FloatArray, p: int, idx: NDArray[np.intp],
     try:
         lu = splu(rows.tocsc())
         ctrl = lu.solve(rhs)
+        # one step of iterative refinement: a componentwise backward-stable solve (Skeel),
+        # which rows of very different scales (points and tangents) need
+        ctrl = ctrl + lu.solve(rhs - rows @ ctrl)
     except RuntimeError as exc:  # singular: Schoenberg-Whitney fails for these constraints
         raise InterpolationError(f"the interpolation system is singular ({exc}); tangents at"
                                  " neighbouring points may conflict") from None

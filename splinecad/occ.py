@@ -580,7 +580,7 @@ _OPS = frozenset({"occ_continuity", "occ_derivatives", "occ_increase_degree", "o
 
 
 #: OCCT's approximation of points (GeomAPI_PointsToBSpline), in occ_ops_fit.
-_FIT_OPS = frozenset({"occ_approximate"})
+_FIT_OPS = frozenset({"occ_approximate", "occ_interpolate_tangents"})
 
 
 def __getattr__(name: str) -> Any:

@@ -27,7 +27,7 @@ from .bspline import BSplineCurve
 from .errors import DegreeError, DimensionError, InterpolationError, ParameterError, ToleranceError
 from .occ import _construction, _from_geom
 
-__all__ = ["occ_approximate", "OCC_APPROX_MAX_DEGREE"]
+__all__ = ["occ_approximate", "occ_interpolate_tangents", "OCC_APPROX_MAX_DEGREE"]
 
 FloatArray = NDArray[np.float64]
 
@@ -111,3 +111,73 @@ def occ_approximate(points: ArrayLike, *, tol: float, degree: int = 3,
 
         raise OCCTError("GeomAPI_PointsToBSpline failed on these points")
     return _from_geom(maker.Curve(), dim)
+
+
+def occ_interpolate_tangents(points: ArrayLike, parameters: ArrayLike, tangents: ArrayLike, *,
+                             periodic: bool = False, tolerance: float = 1e-12) -> BSplineCurve:
+    """OCCT's ``GeomAPI_Interpolate`` with tangents at a subset of the points.
+
+    ``tangents`` has one row per point, NaN rows where there is none (OCCT's
+    ``Load(vectors, flags, Scale=False)``: each given vector is the
+    derivative with respect to the given parameters).  OCCT places its knots
+    at the parameters, doubled at every interior point with a tangent.
+
+    Raises
+    ------
+    DimensionError, ParameterError, InterpolationError
+        On bad data, before OCCT sees it; OCCTError when OCCT fails.
+
+    Examples
+    --------
+    >>> nan = float("nan")
+    >>> c = occ_interpolate_tangents([[0, 0], [1, 1], [2, 0], [3, 1]], [0, 1, 2, 3],
+    ...                              [[1, 0], [nan, nan], [0, -1], [nan, nan]])
+    >>> c.n_control, [float(x) for x in c.knots[3:-3]]
+    (7, [0.0, 1.0, 2.0, 2.0, 3.0])
+    """
+    from OCP.GeomAPI import GeomAPI_Interpolate
+    from OCP.gp import gp_Pnt, gp_Vec
+    from OCP.TColgp import TColgp_Array1OfVec, TColgp_HArray1OfPnt
+    from OCP.TColStd import TColStd_HArray1OfBoolean, TColStd_HArray1OfReal
+
+    pts = as_float_array(points, "points", ndim=2)
+    n, dim = pts.shape
+    if dim not in (2, 3):
+        raise DimensionError(f"points must be 2-D or 3-D, got shape {pts.shape}")
+    if n < 2:
+        raise InterpolationError(f"points must hold at least 2 points, got {n}")
+    prm = as_float_array(parameters, "parameters", ndim=1)
+    want = n + 1 if periodic else n
+    if prm.size != want or not (np.diff(prm) > 4 * np.spacing(np.abs(prm[:-1]))).all():
+        raise ParameterError(f"parameters must be {want} strictly increasing values, got"
+                             f" {prm.size}")
+    tan = as_float_array(tangents, "tangents", ndim=2, finite=False)
+    if tan.shape != (n, dim):
+        raise DimensionError(f"tangents must have shape ({n}, {dim}), got {tan.shape}")
+    given = ~np.isnan(tan).all(axis=1)
+    if not np.isfinite(tan[given]).all() or (norm(tan[given], axis=1) <= tolerance).any():
+        raise InterpolationError("tangents rows must be finite and longer than the tolerance"
+                                 " (or all NaN)")
+    pts3 = np.hstack([pts, np.zeros((n, 1))]) if dim == 2 else pts
+    tan3 = np.hstack([tan, np.zeros((n, 1))]) if dim == 2 else tan
+    if (norm(np.diff(pts3, axis=0), axis=1) <= tolerance).any():
+        raise InterpolationError(f"consecutive points closer than tolerance = {fmt(tolerance)}")
+    harr = TColgp_HArray1OfPnt(1, n)
+    for i, (x, y, z) in enumerate(pts3.tolist()):
+        harr.SetValue(i + 1, gp_Pnt(x, y, z))
+    hprm = TColStd_HArray1OfReal(1, prm.size)
+    for i, x in enumerate(prm.tolist()):
+        hprm.SetValue(i + 1, x)
+    interp = _construction(lambda: GeomAPI_Interpolate(harr, hprm, bool(periodic),
+                                                       float(tolerance)), "interpolation")
+    vecs = TColgp_Array1OfVec(1, n)
+    flags = TColStd_HArray1OfBoolean(1, n)
+    for i in range(n):
+        row = tan3[i] if given[i] else np.zeros(3)
+        vecs.SetValue(i + 1, gp_Vec(*row.tolist()))
+        flags.SetValue(i + 1, bool(given[i]))
+    interp.Load(vecs, flags, False)
+    _construction(interp.Perform, "interpolation")
+    if not interp.IsDone():
+        raise InterpolationError("GeomAPI_Interpolate failed on these points and tangents")
+    return _from_geom(interp.Curve(), dim)

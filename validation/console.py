@@ -33,6 +33,7 @@ SHORT = {
     "insert-knot": "insk", "elevate-degree": "elev", "interpolation": "intp",
     "family": "fam", "step-roundtrip": "step", "length": "len", "geometry": "geom",
     "closest-point": "near", "conics": "coni", "approximation": "appr",
+    "interpolate-occt": "iocc",
 }
 
 

@@ -39,6 +39,7 @@ CHECKS: dict[str, Check] = {
     "closest-point": toolkit.closest_point,
     "conics": toolkit.conics,
     "approximation": fitting.approximation,
+    "interpolate-occt": fitting.interpolate_occt,
 }
 
 __all__ = ["CHECKS", "TOL", "CheckResult", "Context", "run_checks"]

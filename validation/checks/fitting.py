@@ -116,3 +116,104 @@ def _seam(res: CheckResult, seam: float) -> CheckResult:
         res.status = "fail"
         res.detail += " (the closed approximation is not C^(degree-1) at its seam)"
     return res
+
+
+def _cond_inf(mat: FloatArray) -> float:
+    """The infinity-norm condition number of a small square matrix."""
+    try:
+        inv = np.linalg.inv(mat)
+    except np.linalg.LinAlgError:
+        return float("inf")
+    return float(np.abs(mat).sum(axis=1).max() * np.abs(inv).sum(axis=1).max())
+
+
+def interpolate_occt(ctx: Context) -> CheckResult:
+    """interpolate_curve vs GeomAPI_Interpolate: same parameters, tangents and knots."""
+    from splinecad import interpolate_curve
+    from splinecad.basis import design_matrix
+
+    name = "interpolate-occt"
+    c = ctx.curve
+    if c.dim not in (2, 3):
+        return not_applicable(name, f"dimension {c.dim}: OCCT interpolates in 2-D/3-D")
+    rng = ctx.rng(name)
+    n = int(rng.integers(6, 13))
+    closed = c.is_periodic
+    u = np.sort(rng.uniform(ctx.a, ctx.b, n + (1 if closed else 0)))
+    if closed:
+        u = u[:-1]
+    pts = np.asarray(c(u))
+    chords = np.linalg.norm(np.diff(np.vstack([pts, pts[:1]]) if closed else pts, axis=0),
+                            axis=1)
+    if not (chords > 1e-6 * ctx.scale).all():
+        return not_applicable(name, "sampled points (nearly) coincide")
+    prm = np.concatenate([[0.0], np.cumsum(chords)])
+    if not closed:
+        prm = prm[:n]
+    # tangents at both ends (open) and at a random subset of interior points, taken from the
+    # case's curve and scaled to the chord parametrization
+    sub = sorted({0, n - 1} | set(rng.choice(np.arange(1, n - 1), int(rng.integers(0, 3)),
+                                              replace=False).tolist())) if not closed else \
+        sorted(set(rng.choice(np.arange(n), int(rng.integers(1, 3)), replace=False).tolist()))
+    speed = float(chords.sum() / (ctx.b - ctx.a))
+    d1 = c.derivatives(u[sub], 1)[:, 1]
+    tans = {i: d1[j] / max(speed, np.finfo(float).tiny) for j, i in enumerate(sub)}
+    if not all(np.linalg.norm(t) > 1e-6 * ctx.scale / max(prm[-1], 1e-300)
+               for t in tans.values()):
+        return not_applicable(name, "a tangent (nearly) vanishes at a sampled point")
+    ops = occt.fit_ops()
+    mine = interpolate_curve(pts, parameters=prm, tangents=tans, closed=closed)
+    # splinecad's own result: through the points, the tangents met, to the bounds of a
+    # backward-stable solve (residual gamma |A| |x|, Higham 9.1) plus evaluation rounding
+    a0, b0 = mine.domain
+    x = prm[:n] if not closed else a0 + np.mod(prm[:n] - a0, b0 - a0)
+    if closed:
+        x[x >= b0] = a0
+    got = mine.derivatives(x, 1)
+    bnd = derivative_bounds(mine, x, 1)
+    size = np.linalg.norm(np.asarray(mine.control_points), axis=1)
+    rows0 = np.abs(design_matrix(mine.knots, mine.degree, x).toarray()) @ size
+    rows1 = np.abs(design_matrix(mine.knots, mine.degree, x, nu=1).toarray()) @ size
+    from ..tolerance import GROWTH, UNIT_ROUNDOFF
+
+    gam = GROWTH * 4 * (mine.degree + 1) * UNIT_ROUNDOFF
+    pos = float((np.linalg.norm(got[:, 0] - pts, axis=1) / (bnd[:, 0] + gam * rows0)).max())
+    tan_err = float(max(np.linalg.norm(got[i, 1] - tans[i]) / (bnd[i, 1] + gam * rows1[i])
+                        for i in sub))
+    detail = (f"{n} points, tangents at {sub}; splinecad through the points {pos:.2f} and the"
+              f" tangents {tan_err:.2f} of the rounding bounds")
+    if ops is None:
+        return result(name, max(pos, tan_err), "errors / their rounding bounds", tol=1.0,
+                      count=n, detail=detail + "; OCCT n/a")
+    tan_rows = np.full((n, c.dim), np.nan)
+    for i, t in tans.items():
+        tan_rows[i] = t
+    try:
+        ref = ops.occ_interpolate_tangents(pts, prm, tan_rows, periodic=closed)
+    except SplineError as exc:
+        return result(name, max(pos, tan_err), "errors / their rounding bounds", tol=1.0,
+                      count=n, detail=detail + f"; OCCT refused: {exc}")
+    if closed:
+        # OCCT's periodic interpolation is C1 at the seam and at tangent points: another space
+        far = float(np.abs(ref(prm[:n]) - pts).max()) / ctx.scale
+        res = result(name, max(pos, tan_err), "errors / their rounding bounds", tol=1.0,
+                     count=n, detail=detail + f"; OCCT periodic through the points {far:.1e}"
+                     " (its space differs: C1 at the seam)")
+        return res
+    # the same system on OCCT's knots: the two solutions differ by the conditioning
+    same = interpolate_curve(pts, parameters=prm, tangents=tans, knots=ref.knots)
+    k = np.asarray(ref.knots)
+    idx = np.array(sub)
+    mat = np.vstack([design_matrix(k, 3, prm).toarray(),
+                     design_matrix(k, 3, prm[idx], nu=1).toarray()])
+    cond = _cond_inf(mat)
+    mag = max(float(np.abs(same.control_points).max()), float(np.abs(ref.control_points).max()))
+    bound = GROWTH * cond * 2 * (3 + 1) * UNIT_ROUNDOFF * mag
+    diff = float(np.abs(same.control_points - ref.control_points).max())
+    detail += (f"; on OCCT's knots: poles differ by {diff:.2e}, bound {bound:.2e} (cond_inf"
+               f" {cond:.2e}); default knots: {mine.n_control} poles, OCCT {ref.n_control}")
+    measured = max(pos, tan_err, diff / bound if bound > 0 else np.inf)
+    res = result(name, measured, "max of errors / their bounds (points, tangents, poles on"
+                 " OCCT's knots)", tol=1.0, count=n, detail=detail)
+    return res
+
