@@ -57,7 +57,7 @@ def inputs(count: int = 48, seed: int = 0) -> list[tuple[np.ndarray, float]]:
 
 
 def occt_rows() -> list[Row]:
-    from splinecad.occ_ops_fit import occ_approximate
+    from splinecad.occ_ops_fit import occ_approximate_points
 
     mine_n, occ_n, mine_d, occ_d = [], [], [], []
     t_mine = t_occ = 0.0
@@ -65,7 +65,7 @@ def occt_rows() -> list[Row]:
         t0 = time.perf_counter()
         mine = approximate_curve(pts, tol=tol)
         t1 = time.perf_counter()
-        ref = occ_approximate(pts, tol=tol)
+        ref = occ_approximate_points(pts, tol=tol)
         t2 = time.perf_counter()
         t_mine += t1 - t0
         t_occ += t2 - t1

@@ -78,6 +78,15 @@ __all__ = [
     "occ_increase_degree",  # noqa: F822 (lazy, see __getattr__)
     "occ_interpolate",  # noqa: F822 (lazy, see __getattr__)
     "occ_remove_knot",  # noqa: F822 (lazy, see __getattr__)
+    "occ_segment",  # noqa: F822 (lazy, see __getattr__)
+    "occ_reversed",  # noqa: F822 (lazy, see __getattr__)
+    "occ_reversed_parameter",  # noqa: F822 (lazy, see __getattr__)
+    "occ_set_origin",  # noqa: F822 (lazy, see __getattr__)
+    "occ_join",  # noqa: F822 (lazy, see __getattr__)
+    "occ_bezier_pieces",  # noqa: F822 (lazy, see __getattr__)
+    "occ_approximate",  # noqa: F822 (lazy, see __getattr__)
+    "occ_approximate_points",  # noqa: F822 (lazy, see __getattr__)
+    "occ_interpolate_tangents",  # noqa: F822 (lazy, see __getattr__)
 ]
 
 FloatArray = NDArray[np.float64]
@@ -579,8 +588,11 @@ _OPS = frozenset({"occ_continuity", "occ_derivatives", "occ_increase_degree", "o
                   "occ_interpolate", "occ_is_cn", "occ_remove_knot"})
 
 
+#: The editing references (segment, reversal, seam, join, degree reduction) in occ_ops_edit.
+_EDIT_OPS = frozenset({"occ_segment", "occ_reversed", "occ_reversed_parameter",
+                       "occ_set_origin", "occ_join", "occ_bezier_pieces", "occ_approximate"})
 #: OCCT's approximation of points (GeomAPI_PointsToBSpline), in occ_ops_fit.
-_FIT_OPS = frozenset({"occ_approximate", "occ_interpolate_tangents"})
+_FIT_OPS = frozenset({"occ_approximate_points", "occ_interpolate_tangents"})
 
 
 def __getattr__(name: str) -> Any:
@@ -588,6 +600,10 @@ def __getattr__(name: str) -> Any:
         from . import occ_ops
 
         return getattr(occ_ops, name)
+    if name in _EDIT_OPS:
+        from . import occ_ops_edit
+
+        return getattr(occ_ops_edit, name)
     if name in _FIT_OPS:
         from . import occ_ops_fit
 

@@ -9,9 +9,9 @@ OCCT's failures raised as :class:`~splinecad.errors.OCCTError`.
 Examples
 --------
 >>> import numpy as np
->>> from splinecad.occ_ops_fit import occ_approximate
+>>> from splinecad.occ_ops_fit import occ_approximate_points
 >>> t = np.linspace(0, np.pi, 50)
->>> c = occ_approximate(np.c_[np.cos(t), np.sin(t)], tol=1e-4)
+>>> c = occ_approximate_points(np.c_[np.cos(t), np.sin(t)], tol=1e-4)
 >>> c.degree, c.dim, bool(np.allclose(c(c.domain[0]), [1, 0]))
 (3, 2, True)
 """
@@ -27,7 +27,7 @@ from .bspline import BSplineCurve
 from .errors import DegreeError, DimensionError, InterpolationError, ParameterError, ToleranceError
 from .occ import _construction, _from_geom
 
-__all__ = ["occ_approximate", "occ_interpolate_tangents", "OCC_APPROX_MAX_DEGREE"]
+__all__ = ["occ_approximate_points", "occ_interpolate_tangents", "OCC_APPROX_MAX_DEGREE"]
 
 FloatArray = NDArray[np.float64]
 
@@ -35,7 +35,7 @@ FloatArray = NDArray[np.float64]
 OCC_APPROX_MAX_DEGREE = 14
 
 
-def occ_approximate(points: ArrayLike, *, tol: float, degree: int = 3,
+def occ_approximate_points(points: ArrayLike, *, tol: float, degree: int = 3,
                     parameters: str | ArrayLike = "chord") -> BSplineCurve:
     """OCCT's ``GeomAPI_PointsToBSpline`` at ``degree`` (min = max) and ``Tol3D = tol``.
 
@@ -53,7 +53,7 @@ def occ_approximate(points: ArrayLike, *, tol: float, degree: int = 3,
 
     Examples
     --------
-    >>> occ_approximate([[0, 0], [1, 1], [2, 0], [3, 1], [4, 0]], tol=1e-6).n_control
+    >>> occ_approximate_points([[0, 0], [1, 1], [2, 0], [3, 1], [4, 0]], tol=1e-6).n_control
     5
     """
     from OCP.Approx import Approx_Centripetal, Approx_ChordLength, Approx_IsoParametric
@@ -154,7 +154,7 @@ def occ_interpolate_tangents(points: ArrayLike, parameters: ArrayLike, tangents:
     tan = as_float_array(tangents, "tangents", ndim=2, finite=False)
     if tan.shape != (n, dim):
         raise DimensionError(f"tangents must have shape ({n}, {dim}), got {tan.shape}")
-    given = ~np.isnan(tan).all(axis=1)
+    given: NDArray[np.bool_] = np.asarray(~np.isnan(tan).all(axis=1))
     if not np.isfinite(tan[given]).all() or (norm(tan[given], axis=1) <= tolerance).any():
         raise InterpolationError("tangents rows must be finite and longer than the tolerance"
                                  " (or all NaN)")
@@ -172,10 +172,10 @@ def occ_interpolate_tangents(points: ArrayLike, parameters: ArrayLike, tangents:
                                                        float(tolerance)), "interpolation")
     vecs = TColgp_Array1OfVec(1, n)
     flags = TColStd_HArray1OfBoolean(1, n)
-    for i in range(n):
-        row = tan3[i] if given[i] else np.zeros(3)
+    for i, flag in enumerate(given.tolist()):
+        row = tan3[i] if flag else np.zeros(3)
         vecs.SetValue(i + 1, gp_Vec(*row.tolist()))
-        flags.SetValue(i + 1, bool(given[i]))
+        flags.SetValue(i + 1, bool(flag))
     interp.Load(vecs, flags, False)
     _construction(interp.Perform, "interpolation")
     if not interp.IsDone():

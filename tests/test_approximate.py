@@ -185,6 +185,6 @@ def test_within_tol_with_no_more_control_points_than_occt():
     pts = _helix(200)
     for tol in (1e-2, 1e-3, 1e-4):
         mine = approximate_curve(pts, tol=tol)
-        ref = occ.occ_approximate(pts, tol=tol)
+        ref = occ.occ_approximate_points(pts, tol=tol)
         assert _distances(mine, pts).max() <= tol
         assert mine.n_control <= ref.n_control

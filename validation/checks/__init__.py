@@ -11,7 +11,17 @@ import traceback
 from collections.abc import Callable
 
 from ..cases import Case
-from . import continuity, evaluation, families, fitting, operations, properties, removal, toolkit
+from . import (
+    continuity,
+    editing,
+    evaluation,
+    families,
+    fitting,
+    operations,
+    properties,
+    removal,
+    toolkit,
+)
 from .base import ERROR, TOL, CheckResult, Context
 
 Check = Callable[[Context], CheckResult]
@@ -38,6 +48,11 @@ CHECKS: dict[str, Check] = {
     "geometry": toolkit.geometry,
     "closest-point": toolkit.closest_point,
     "conics": toolkit.conics,
+    "segment": editing.segment,
+    "reversed": editing.reversed_check,
+    "seam": editing.seam,
+    "join": editing.join,
+    "reduce-degree": editing.reduce_degree,
     "approximation": fitting.approximation,
     "interpolate-occt": fitting.interpolate_occt,
 }

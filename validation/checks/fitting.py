@@ -90,7 +90,7 @@ def approximation(ctx: Context) -> CheckResult:
         return _seam(res, seam)
     ref_pts = np.vstack([pts, pts[:1]]) if closed else pts
     try:
-        ref = ops.occ_approximate(ref_pts, tol=tol, degree=degree)
+        ref = ops.occ_approximate_points(ref_pts, tol=tol, degree=degree)
     except SplineError as exc:
         res = result(name, measured, quantity, tol=allowed, count=len(pts),
                      detail=detail + f"; OCCT refused: {exc}")
