@@ -1,8 +1,8 @@
 """Corpus audit throughput on Dask: 1 vs 2 workers, where the time goes, overhead, cost model.
 
-Run: ``python benchmarks/bench_corpus.py [--copies 3] [--workers 1,2] [--tiny 60]``
-(or ``benchmarks/run.py corpus``).  The default takes about 2-3 minutes on two
-quiet cores (``--copies 1``: about one minute).
+Run: ``python benchmarks/bench_corpus.py [--copies 5] [--workers 1,2] [--tiny 60]``
+(or ``benchmarks/run.py corpus``).  The default (50 files) takes about 2-3 minutes
+on two quiet cores; ``--copies 1`` about one minute.
 
 1. Throughput on an embedded cluster (``connect(workers=n)``: scheduler and
    client in this process, ``n`` worker processes of one thread, each with its
@@ -176,8 +176,8 @@ def _inprocess_tiny(tiny: Path) -> float:
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--copies", type=int, default=3,
-                    help="times the shared corpus is repeated (default 3: 30 files)")
+    ap.add_argument("--copies", type=int, default=5,
+                    help="times the shared corpus is repeated (default 5: 50 files)")
     ap.add_argument("--workers", default="1,2", help="worker counts to run (default 1,2)")
     ap.add_argument("--tiny", type=int, default=60,
                     help="one-curve files for the per-file overhead (default 60)")
