@@ -18,6 +18,10 @@ on two quiet cores; ``--copies 1`` about one minute.
    - *busy*: the share of the wall time the workers spent inside a file's task;
    - *others*: cores the machine spent on processes that are not this run's
      (other sessions): the audits cannot get two cores when they are taken.
+     Linux with autogroup (the default) shares the cores between sessions
+     first: with k other busy sessions this run gets about 2/(k + 1) cores
+     whether it starts 1 worker or 2 (the benchmark prints k).  The speed-up
+     is a figure of a quiet machine.
 
    The speed-up is files/s on 2 workers over files/s on 1 (ideal 2.00).  "CPU per
    file" on 1 and on 2 workers should be equal: when it grows with 2 workers the
@@ -79,6 +83,37 @@ def _tiny(folder: Path, n: int) -> None:
     for i in range(n):
         shutil.copyfile(base, folder / f"t{i:04d}.step")
     base.unlink()
+
+
+def _sessions() -> str:
+    """Whether the kernel shares CPU per session (autogroup) and how many others are running.
+
+    With ``kernel.sched_autogroup_enabled`` = 1 the scheduler splits the cores
+    between sessions first, then between a session's processes: when k other
+    sessions are busy this run gets about cores / (k + 1) however many workers
+    it starts, and 2 workers cannot beat 1.
+    """
+    try:
+        enabled = Path("/proc/sys/kernel/sched_autogroup_enabled").read_text().strip() == "1"
+        mine = Path("/proc/self/autogroup").read_text().split()[0]
+    except OSError:
+        return "CPU shared per process (no autogroup information)"
+    if not enabled:
+        return "CPU shared per process (autogroup off)"
+    busy: set[str] = set()
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            state = (proc / "stat").read_text().rsplit(")", 1)[1].split()[0]
+            group = (proc / "autogroup").read_text().split()[0]
+        except (OSError, IndexError):
+            continue
+        if state == "R" and group != mine:
+            busy.add(group)
+    return (f"CPU shared per session (autogroup on): {len(busy)} other session(s) running now"
+            + (f", so this run gets about {os.cpu_count()}/{len(busy) + 1} cores whatever its "
+               "worker count" if busy else ""))
 
 
 # -- CPU accounting ------------------------------------------------------------------------------
@@ -191,7 +226,7 @@ def main(argv: list[str] | None = None) -> None:
 
     start_load = _load()
     t_start = time.perf_counter()
-    print(f"start: {start_load}", flush=True)
+    print(f"start: {start_load}; {_sessions()}", flush=True)
     res: dict[int, dict[str, Any]] = {}
     mem: dict[str, float] = {}
     overhead: dict[str, float] = {}
@@ -218,7 +253,7 @@ def main(argv: list[str] | None = None) -> None:
                 print(f"{n} worker(s): {s.files} files, {s.curves} curves in {s.seconds:.1f} s;"
                       f" audit CPU {r['cpu_audit']:.1f} s, dask CPU "
                       f"{r['cpu_worker'] + r['cpu_client']:.1f} s, other processes "
-                      f"{r['others']:.1f} CPU s -- {_load()}", flush=True)
+                      f"{r['others']:.1f} CPU s -- {_load()}; {_sessions()}", flush=True)
                 if n == max(counts):
                     mem = _memory(client)
             finally:
@@ -237,7 +272,8 @@ def main(argv: list[str] | None = None) -> None:
               f"{(overhead['task'] - overhead['audit']) * 1e3:.1f} ms")
     _cost_model(res, (overhead["wall"] - inproc) if overhead else 0.0, mem, store_bytes,
                 n_files)
-    print(f"\nend: {_load()}; the benchmark took {time.perf_counter() - t_start:.0f} s "
+    took = time.perf_counter() - t_start
+    print(f"\nend: {_load()}; {_sessions()}; the benchmark took {took:.0f} s "
           f"(started at {start_load})")
 
 
