@@ -34,10 +34,11 @@ _LAZY = {
     "join_continuity": "continuity",
     "interpolate_curve": "fitting",
     "join": "joining",
+    "approximate_curve": "approximate",
 }
 _LAZY_MODULES = {"occ", "step", "strategies", "plot", "continuity", "interpolate",
                  "bezier", "hermite", "cardinal", "cli", "conics", "length", "geometry",
-                 "projection", "fitting", "joining"}
+                 "projection", "fitting", "joining", "approximate"}
 
 __all__ = ["BSplineCurve", "SplineError", "basis", "errors", "hermite", "knots", *sorted(_LAZY)]
 

@@ -34,6 +34,7 @@ SHORT = {
     "family": "fam", "step-roundtrip": "step", "length": "len", "geometry": "geom",
     "closest-point": "near", "conics": "coni", "segment": "segm", "reversed": "revs",
     "seam": "seam", "join": "join", "reduce-degree": "redu",
+    "approximation": "appr", "interpolate-occt": "iocc",
 }
 
 

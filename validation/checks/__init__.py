@@ -16,6 +16,7 @@ from . import (
     editing,
     evaluation,
     families,
+    fitting,
     operations,
     properties,
     removal,
@@ -52,6 +53,8 @@ CHECKS: dict[str, Check] = {
     "seam": editing.seam,
     "join": editing.join,
     "reduce-degree": editing.reduce_degree,
+    "approximation": fitting.approximation,
+    "interpolate-occt": fitting.interpolate_occt,
 }
 
 __all__ = ["CHECKS", "TOL", "CheckResult", "Context", "run_checks"]
