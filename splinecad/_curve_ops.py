@@ -92,11 +92,17 @@ class CurveOperations:
     def _op_hom(self) -> FloatArray:
         """The homogeneous control points for an operation, finite whatever the weights.
 
-        ``P w`` overflows for coordinates and weights near 1e200; the weights of a
-        rational curve can be scaled by any common factor, so then they are scaled
-        by an exact power of two that brings the largest to about 1.
+        ``P w`` overflows for coordinates and weights near 1e200 and underflows
+        (loses bits, or vanishes) for coordinates near 1e-130 with weights near
+        1e-230; the weights of a rational curve can be scaled by any common factor,
+        so then they are scaled by an exact power of two that brings the largest to
+        about 1.
         """
-        if self._weights is None or np.isfinite(self._hom).all():
+        if self._weights is None:
+            return self._hom
+        tiny = np.finfo(float).tiny
+        if np.isfinite(self._hom).all() and not (
+                (np.abs(self._hom[:, :-1]) < tiny) & (self._ctrl != 0)).any():
             return self._hom
         w = np.ldexp(self._weights, -exponent(self._weights))
         return np.hstack([self._ctrl * w[:, None], w[:, None]])
@@ -309,8 +315,25 @@ class CurveOperations:
             tau2 = np.repeat(d, m + 1)
             n2 = tau2.size - int(m[0] + 1)
             ext2 = _knots.periodic_extension(tau2, p + 1, n2)
-            hom = _elevate.elevate_once(self._op_hom(), self._knots, p, data["bp"],
-                                        data["bpidx"], ext2, n2, self.period or 0.0)
+            if self._exact_seam():  # spans of the neighbouring periods shifted exactly
+                hom = _elevate.elevate_once(self._op_hom(), self._knots, p, data["bp"],
+                                            data["bpidx"], ext2, n2, self.period or 0.0)
+                return self._closed_from_hom(hom, tau2, p + 1)
+            # otherwise the curve as an open B-spline on a wider periodic extension of its
+            # knots: the new knots outside the domain are then knots of it (the same floats
+            # tau[r] + q * period), so no span is shifted by a period, which need not be
+            # exact in floating point (a seam at -1 with a period of 5e16)
+            n = self._n_cyclic
+            wide = 2 * p + 2
+            big = _knots.periodic_extension(tau, wide, n)
+            n_big = big.size - p - 1
+            hom_big = self._op_hom()[(np.arange(n_big) - wide + p) % n]
+            dom = big[p: n_big + 1]
+            starts = np.flatnonzero(np.diff(dom) > 0)
+            bp = np.ascontiguousarray(np.concatenate([dom[starts], dom[-1:]]))
+            bpidx = np.ascontiguousarray((starts + p).astype(np.int64))
+            hom = _elevate.elevate_once(np.ascontiguousarray(hom_big), big, p, bp, bpidx,
+                                        ext2, n2)
             return self._closed_from_hom(hom, tau2, p + 1)
         d, m = _knots.multiplicities(self._knots)
         k2 = np.repeat(d, m + 1)
@@ -584,9 +607,17 @@ def _check_weights(w: FloatArray, what: str) -> None:
     bad = ~(np.isfinite(w) & (w > 0))
     if bad.any():
         idx = tuple(int(i) for i in np.argwhere(bad)[0])
+        good = np.abs(w[np.isfinite(w)])
+        top = float(good.max()) if good.size else float("nan")
+        if np.isfinite(w[idx]):
+            why = (f"a new weight is below the rounding of the weights around it (up to"
+                   f" {fmt(top)}): the weights span too many orders of magnitude for this"
+                   " result to be computed in floating point")
+        else:
+            why = "the weights span more than the float range"
         raise WeightsError(
             f"{what} would give weights outside (0, inf) (weights{list(idx)} ="
-            f" {float(w[idx])!r}): the weights span more than the float range"
+            f" {float(w[idx])!r}): {why}"
         )
 
 

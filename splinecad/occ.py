@@ -85,6 +85,8 @@ __all__ = [
     "occ_join",  # noqa: F822 (lazy, see __getattr__)
     "occ_bezier_pieces",  # noqa: F822 (lazy, see __getattr__)
     "occ_approximate",  # noqa: F822 (lazy, see __getattr__)
+    "occ_approximate_points",  # noqa: F822 (lazy, see __getattr__)
+    "occ_interpolate_tangents",  # noqa: F822 (lazy, see __getattr__)
 ]
 
 FloatArray = NDArray[np.float64]
@@ -589,6 +591,8 @@ _OPS = frozenset({"occ_continuity", "occ_derivatives", "occ_increase_degree", "o
 #: The editing references (segment, reversal, seam, join, degree reduction) in occ_ops_edit.
 _EDIT_OPS = frozenset({"occ_segment", "occ_reversed", "occ_reversed_parameter",
                        "occ_set_origin", "occ_join", "occ_bezier_pieces", "occ_approximate"})
+#: OCCT's approximation of points (GeomAPI_PointsToBSpline), in occ_ops_fit.
+_FIT_OPS = frozenset({"occ_approximate_points", "occ_interpolate_tangents"})
 
 
 def __getattr__(name: str) -> Any:
@@ -600,4 +604,8 @@ def __getattr__(name: str) -> Any:
         from . import occ_ops_edit
 
         return getattr(occ_ops_edit, name)
+    if name in _FIT_OPS:
+        from . import occ_ops_fit
+
+        return getattr(occ_ops_fit, name)
     raise AttributeError(f"module 'splinecad.occ' has no attribute {name!r}")

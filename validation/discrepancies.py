@@ -27,6 +27,8 @@ from typing import Any
 
 import numpy as np
 
+from splinecad._scale import vector_norm
+
 
 @dataclass(frozen=True)
 class Kind:
@@ -57,6 +59,10 @@ KINDS: dict[str, Kind] = {k.name: k for k in (
          " same doubles performs within it -- typically taking every copy of a knot of"
          " multiplicity degree - 1 out of a refined curve -- or its result moves the curve by"
          " more than the tolerance."),
+    Kind("approximation", "OCCT's GeomAPI_PointsToBSpline misses its own tolerance",
+         "GeomAPI_PointsToBSpline(points, degree, degree, C2, Tol3D) returns a curve farther"
+         " than Tol3D from some of the points (measured with the global closest point),"
+         " while splinecad's approximate_curve at the same tolerance is within it."),
     Kind("periodic-interpolation", "OCCT's periodic interpolation is only C1 at the seam",
          "GeomAPI_Interpolate(periodic=True) builds a cubic with seam multiplicity 2, so"
          " D2 jumps at the seam (cadquery issue #1818); the C2 periodic interpolant is the"
@@ -234,7 +240,7 @@ def _worst_parameters(curve: Any, count: int = 3) -> list[float]:
     theirs = occ.occ_derivatives(g, u, 3)[..., : curve.dim]  # D3's point, as the checks use
     mine = curve.derivatives(u, 3)
     mags = np.abs(mine).max(axis=(0, 2)) + 1e-300
-    diff = (np.linalg.norm(theirs - mine, axis=-1) / mags).max(axis=-1)
+    diff = (vector_norm(theirs - mine, axis=-1) / mags).max(axis=-1)
     return [float(x) for x in u[np.argsort(diff)[::-1][:count]]]
 
 
@@ -373,7 +379,7 @@ def _interpolation_data(case: Any) -> tuple[Any, Any]:
     if not isinstance(style, str):
         return pts, np.asarray(style, dtype=np.float64)
     q = np.vstack([pts, pts[:1]])
-    chords = np.linalg.norm(np.diff(q, axis=0), axis=-1)
+    chords = vector_norm(np.diff(q, axis=0), axis=-1)
     steps = {"uniform": np.ones_like(chords), "chord": chords,
              "centripetal": np.sqrt(chords)}[style]
     a, b = case.curve.domain
