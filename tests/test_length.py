@@ -155,4 +155,9 @@ def test_parameter_at_length_inverts_length(c: BSplineCurve, fractions: list[flo
     total = c.length()
     s = np.array(fractions) * total
     t = c.parameter_at_length(s)
-    assert np.abs(c.length(c.domain[0], t) - s).max() <= 1e-12 * max(total, 1e-300)
+    # a float parameter resolves the length only to |C'| ulp(t) (a span of 1e-9 has a
+    # speed of 1e9: found by Hypothesis on a degree-1 curve)
+    speed = np.maximum(*(np.hypot.reduce(c.derivatives(t, 1, side=side)[..., 1, :], axis=-1)
+                         for side in ("left", "right")))
+    tol = 1e-12 * max(total, 1e-300) + 4 * np.spacing(np.abs(t)) * speed
+    assert (np.abs(c.length(c.domain[0], t) - s) <= tol).all()
