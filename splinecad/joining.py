@@ -158,8 +158,11 @@ def join(curves: Iterable[BSplineCurve], *, tol: float | None = None) -> BSpline
     for i, c in enumerate(pieces[1:], start=1):
         a, b = c.domain
         ck = np.asarray(c.knots)
-        inner = ck[p + 1:] - a + end_u
-        inner[-(p + 1):] = end_u + (b - a)
+        if a == end_u:  # already in place (pieces of one curve): knots kept bit for bit
+            inner = ck[p + 1:].copy()
+        else:
+            inner = ck[p + 1:] - a + end_u
+            inner[-(p + 1):] = end_u + (b - a)
         if inner.size > p + 1 and not inner[0] > end_u:
             raise DomainError(
                 f"curves[{i}]'s first knot span ({fmt(a)}, {fmt(ck[p + 1])}) is narrower than"

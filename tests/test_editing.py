@@ -289,6 +289,24 @@ def test_join_of_the_pieces_is_the_curve(c: BSplineCurve, f1: float, f2: float,
     np.testing.assert_allclose(joined(u), base(u), rtol=0, atol=1e-9 * _scale(c))
 
 
+def test_join_of_pieces_in_place_keeps_the_knots_and_a_jump() -> None:
+    """Pieces that already start where the previous one ends are not shifted: the
+    joined knots are the curve's bit for bit, so a jump (a knot of multiplicity
+    degree + 1) stays at the same double and both sides of it match the curve."""
+    import splinecad
+
+    c = BSplineCurve([[0.0, 0.0], [1.0, 1.0], [2.0, 5.0], [3.0, 0.0]],
+                     [-3.5225, -3.5225, -0.010804850502723506, -0.010804850502723506, 4.0277, 4.0277], 1)
+    u1, u2 = -1.46772, 2.63365
+    pieces = [c.segment(-3.5225, u1), c.segment(u1, u2), c.segment(u2, 4.0277)]
+    joined = splinecad.join(pieces)
+    assert -0.010804850502723506 in joined.knots.tolist() and joined.domain == c.domain
+    jump = -0.010804850502723506
+    for side in ("left", "right"):
+        np.testing.assert_allclose(joined.derivatives(jump, 0, side=side),
+                                   c.derivatives(jump, 0, side=side), rtol=0, atol=1e-14)
+
+
 def test_join_errors_and_parametrization() -> None:
     import splinecad
     from splinecad.errors import DimensionError, JoinError, SplineError
