@@ -307,14 +307,27 @@ def _closed_tangents(pts: FloatArray, u: FloatArray, p: int, idx: NDArray[np.int
         return np.asarray(w)
     rows = unit(wrap(u[:-1]))
     drows = unit.derivatives(wrap(u[idx]), 1)[:, 1]
-    mat = np.vstack([rows, drows])
+    # rows equilibrated by exact powers of two: derivative rows scale as 1/period (a
+    # period near 1e270 made them 1e-270 next to rows of one), and the right-hand side
+    # is solved scaled into [-1, 1] (neither overflows nor loses bits)
+    e = exponent([period])
+    rhs = np.vstack([pts, np.ldexp(tan, e)])
+    f = exponent(rhs)
+    mat = np.vstack([rows, np.ldexp(drows, e)])
     try:
-        ctrl = solve(mat, np.vstack([pts, tan]))
+        ctrl = solve(mat, np.ldexp(rhs, -f))
     except np.linalg.LinAlgError as exc:
         raise InterpolationError(f"the closed interpolation system with tangents is singular"
                                  f" ({exc}); tangents at neighbouring points may conflict"
                                  ) from None
     if not np.isfinite(ctrl).all():
         raise InterpolationError("the closed interpolation system with tangents is singular")
+    with np.errstate(over="ignore"):
+        ctrl = np.ldexp(ctrl, f)
+    if not np.isfinite(ctrl).all():
+        raise InterpolationError(
+            "the closed curve through these points and tangents needs control points"
+            f" beyond the float range (the points reach {fmt(float(np.abs(pts).max()))});"
+            " scale the points down")
     del n
     return BSplineCurve.closed(ctrl, p, knots=tau)

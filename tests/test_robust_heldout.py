@@ -88,16 +88,12 @@ def test_validation_checks_hold_far_from_unit_scale(name: str, f: float) -> None
     import warnings
 
     from splinecad.validation import cases
-    from splinecad.validation.checks import run_checks
+    from splinecad.validation.checks import CHECKS, run_checks
 
     base = cases.make_case(name, 0)
     case = cases.Case(base.category, base.index, 0, _scaled(base.curve, f), "scaled")
-    # the checks of the battery as issue 10 found it; the editing checks (segment,
-    # reversed, reduce-degree, ...) landed later and are not yet scale-safe (reported)
-    names = ["eval-random", "eval-knots", "eval-scipy", "continuity", "continuity-api",
-             "clamped-ends", "convex-hull", "local-control", "collinear", "coincident",
-             "insert-knot", "elevate-degree", "remove-knot", "interpolation", "family",
-             "step-roundtrip", "length", "geometry", "closest-point", "conics"]
+    # every check of the battery (the editing and fitting ones overflowed in np.linalg.norm)
+    names = list(CHECKS)
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)
         results = run_checks(case, names)

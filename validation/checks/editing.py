@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 
 from splinecad import BSplineCurve
+from splinecad._scale import vector_norm
 from splinecad.errors import SplineError
 
 from .. import occt
@@ -121,7 +122,7 @@ def _geometry_ratio(curve: BSplineCurve, other: BSplineCurve, u: FloatArray, v: 
         if sel.any():
             ref[sel] = curve.derivatives(u[sel], 0, side=sd)[:, 0]  # type: ignore[arg-type]
             bnd[sel] = derivative_bounds(curve, u[sel], 0, sd)[:, 0]  # type: ignore[arg-type]
-    diff = np.linalg.norm(other(v)[:, : curve.dim] - ref, axis=-1)
+    diff = vector_norm(other(v)[:, : curve.dim] - ref, axis=-1)
     bound = bnd + derivative_bounds(other, v, 0)[:, 0] + extra
     return float(np.max(diff / bound)), float(diff.max())
 
@@ -133,7 +134,7 @@ def _exact_moved(curve: BSplineCurve, other: BSplineCurve, u: FloatArray,
     for x, y in zip(u.tolist(), v.tolist()):
         a = exact_derivatives(curve, x, 0, side, dps=40)[0]  # type: ignore[arg-type]
         b = exact_derivatives(other, y, 0, dps=40)[0][: curve.dim]
-        worst = max(worst, float(np.linalg.norm(a - b)))
+        worst = max(worst, float(vector_norm(a - b)))
     return worst
 
 
@@ -507,7 +508,7 @@ def reduce_degree(ctx: Context) -> CheckResult:
         cont = int(min(2, max(0, (c.degree - 1) // 2)))
         ref, max_err = ops.occ_approximate(up, c.degree, tolerance=max(1e-9 * size, 1e-12),
                                            continuity=cont)
-        occ_dev = float(np.linalg.norm(ref(u)[:, : c.dim] - up(u), axis=-1).max())
+        occ_dev = float(vector_norm(ref(u)[:, : c.dim] - up(u), axis=-1).max())
         out.detail += (f"; OCCT ApproxCurve at degree {c.degree} (C{cont}): {ref.n_control}"
                        f" poles (splinecad {again.n_control}), deviation {occ_dev / size:.1e}"
                        f" of the size (reports {max_err / size:.1e})")

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from splinecad._scale import vector_norm
 from splinecad.errors import SplineError
 
 from .. import occt
@@ -43,9 +44,9 @@ def _samples(ctx: Context) -> FloatArray:
     if closed:
         u = u[:-1]
     pts = np.asarray(c(u))
-    keep = np.r_[True, np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-9 * ctx.scale]
+    keep = np.r_[True, vector_norm(np.diff(pts, axis=0), axis=1) > 1e-9 * ctx.scale]
     pts = pts[keep]
-    if closed and len(pts) > 1 and np.linalg.norm(pts[-1] - pts[0]) <= 1e-9 * ctx.scale:
+    if closed and len(pts) > 1 and vector_norm(pts[-1] - pts[0]) <= 1e-9 * ctx.scale:
         pts = pts[:-1]
     return pts
 
@@ -80,7 +81,7 @@ def approximation(ctx: Context) -> CheckResult:
         left = fit.derivatives(b, degree - 1, side="left")
         bounds = derivative_bounds(fit, a, degree - 1) + derivative_bounds(fit, b, degree - 1,
                                                                            side="left")
-        seam = float((np.linalg.norm(right - left, axis=-1) / bounds).max())
+        seam = float((vector_norm(right - left, axis=-1) / bounds).max())
         detail += f"; seam jump {seam:.2f} of its derivative bounds"
     quantity = "max distance of a point to the approximation / tol"
     ops = occt.fit_ops()
@@ -143,7 +144,7 @@ def interpolate_occt(ctx: Context) -> CheckResult:
     if closed:
         u = u[:-1]
     pts = np.asarray(c(u))
-    chords = np.linalg.norm(np.diff(np.vstack([pts, pts[:1]]) if closed else pts, axis=0),
+    chords = vector_norm(np.diff(np.vstack([pts, pts[:1]]) if closed else pts, axis=0),
                             axis=1)
     if not (chords > 1e-6 * ctx.scale).all():
         return not_applicable(name, "sampled points (nearly) coincide")
@@ -158,7 +159,7 @@ def interpolate_occt(ctx: Context) -> CheckResult:
     speed = float(chords.sum() / (ctx.b - ctx.a))
     d1 = c.derivatives(u[sub], 1)[:, 1]
     tans = {i: d1[j] / max(speed, np.finfo(float).tiny) for j, i in enumerate(sub)}
-    if not all(np.linalg.norm(t) > 1e-6 * ctx.scale / max(prm[-1], 1e-300)
+    if not all(vector_norm(t) > 1e-6 * ctx.scale / max(prm[-1], 1e-300)
                for t in tans.values()):
         return not_applicable(name, "a tangent (nearly) vanishes at a sampled point")
     ops = occt.fit_ops()
@@ -171,14 +172,14 @@ def interpolate_occt(ctx: Context) -> CheckResult:
         x[x >= b0] = a0
     got = mine.derivatives(x, 1)
     bnd = derivative_bounds(mine, x, 1)
-    size = np.linalg.norm(np.asarray(mine.control_points), axis=1)
+    size = vector_norm(np.asarray(mine.control_points), axis=1)
     rows0 = np.abs(design_matrix(mine.knots, mine.degree, x).toarray()) @ size
     rows1 = np.abs(design_matrix(mine.knots, mine.degree, x, nu=1).toarray()) @ size
     from ..tolerance import GROWTH, UNIT_ROUNDOFF
 
     gam = GROWTH * 4 * (mine.degree + 1) * UNIT_ROUNDOFF
-    pos = float((np.linalg.norm(got[:, 0] - pts, axis=1) / (bnd[:, 0] + gam * rows0)).max())
-    tan_err = float(max(np.linalg.norm(got[i, 1] - tans[i]) / (bnd[i, 1] + gam * rows1[i])
+    pos = float((vector_norm(got[:, 0] - pts, axis=1) / (bnd[:, 0] + gam * rows0)).max())
+    tan_err = float(max(vector_norm(got[i, 1] - tans[i]) / (bnd[i, 1] + gam * rows1[i])
                         for i in sub))
     detail = (f"{n} points, tangents at {sub}; splinecad through the points {pos:.2f} and the"
               f" tangents {tan_err:.2f} of the rounding bounds")
