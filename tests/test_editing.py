@@ -295,13 +295,14 @@ def test_join_of_pieces_in_place_keeps_the_knots_and_a_jump() -> None:
     degree + 1) stays at the same double and both sides of it match the curve."""
     import splinecad
 
+    x = -0.010804850502723506  # (x - u1) + u1 != x in doubles
     c = BSplineCurve([[0.0, 0.0], [1.0, 1.0], [2.0, 5.0], [3.0, 0.0]],
-                     [-3.5225, -3.5225, -0.010804850502723506, -0.010804850502723506, 4.0277, 4.0277], 1)
+                     [-3.5225, -3.5225, x, x, 4.0277, 4.0277], 1)
     u1, u2 = -1.46772, 2.63365
     pieces = [c.segment(-3.5225, u1), c.segment(u1, u2), c.segment(u2, 4.0277)]
     joined = splinecad.join(pieces)
-    assert -0.010804850502723506 in joined.knots.tolist() and joined.domain == c.domain
-    jump = -0.010804850502723506
+    assert x in joined.knots.tolist() and joined.domain == c.domain
+    jump = x
     for side in ("left", "right"):
         np.testing.assert_allclose(joined.derivatives(jump, 0, side=side),
                                    c.derivatives(jump, 0, side=side), rtol=0, atol=1e-14)
