@@ -125,7 +125,7 @@ def test_inputs_not_modified():
                   periodic=st.booleans()), st.floats(0.05, 0.95))
 @settings(deadline=None)
 def test_length_is_additive_over_a_split(c: BSplineCurve, frac: float):
-    # spans narrower than 1e-6 of their parameters' magnitude: a known defect (see
+    # spans narrower than ~2e-7 of their parameters' magnitude: a known defect (see
     # test_length_of_a_narrow_rational_span below), not what this property measures
     assume(_narrowest_span_resolution(c) < 1e-9)
     a, b = c.domain
