@@ -363,3 +363,15 @@ def test_occt_composite_curve_reverses_a_closed_piece() -> None:
     u = 1.0 + 1.5
     np.testing.assert_allclose(mine(u), loop(1.5), atol=1e-14)
     np.testing.assert_allclose(ref(u), loop(4.0 - 1.5), atol=1e-14)   # traversed backwards
+
+
+def test_segment_check_across_the_seam_wraps_the_exact_referee() -> None:
+    # seed 3 periodic/2: a segment across a closed curve's seam samples past the
+    # period's end; the exact referee evaluated the closed curve there unwrapped and
+    # reported a geometry change of 3.2 for both splinecad and OCCT (a false FAIL)
+    pytest.importorskip("OCP")
+    from splinecad.validation.cases import make_case
+    from splinecad.validation.checks import run_checks
+
+    (r,) = run_checks(make_case("periodic/2", 3), ["segment"])
+    assert r.status == "pass", r.detail

@@ -131,6 +131,8 @@ def _exact_moved(curve: BSplineCurve, other: BSplineCurve, u: FloatArray,
                  v: FloatArray, side: str = "right") -> float:
     """max |other(v) - curve(u)| with both curves evaluated exactly (mpmath, 40 digits)."""
     worst = 0.0
+    if curve.is_periodic:  # a segment across the seam samples past the period's end
+        u = curve._wrap(np.asarray(u, dtype=np.float64).copy(), side)  # type: ignore[arg-type]
     for x, y in zip(u.tolist(), v.tolist()):
         a = exact_derivatives(curve, x, 0, side, dps=40)[0]  # type: ignore[arg-type]
         b = exact_derivatives(other, y, 0, dps=40)[0][: curve.dim]
