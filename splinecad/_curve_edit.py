@@ -164,7 +164,7 @@ class CurveEditing:
         hom = np.roll(me._op_hom()[:n], -j0, axis=0)
         from ._curve_ops import _checked
 
-        return _checked(me._closed_from_hom(hom, new_tau, me.degree), "with_seam_at")
+        return _checked(me._op_closed_from_hom(hom, new_tau, me.degree), "with_seam_at")
 
     def reduce_degree(self, *, tol: float | None = None) -> BSplineCurve:
         """The curve as one of degree ``degree - 1``, when that is within ``tol`` of it.
@@ -255,7 +255,7 @@ def unrolled(curve: BSplineCurve, t0: float) -> BSplineCurve:
     idx = np.arange(n3 + p) % n
     flat = _knots.periodic_extension(knots, p, n3)
     hom = curve._op_hom()[:n][idx]
-    return curve._from_hom(np.array(hom), flat, p)
+    return curve._op_from_hom(np.array(hom), flat, p)
 
 
 def _open_segment(curve: BSplineCurve, x0: float, x1: float) -> BSplineCurve:
@@ -280,4 +280,4 @@ def _open_segment(curve: BSplineCurve, x0: float, x1: float) -> BSplineCurve:
     k[-1] = x1
     if hom.shape[0] < p + 1:
         raise SplineError(f"segment [{fmt(x0)}, {fmt(x1)}] would have too few control points")
-    return _checked(curve._from_hom(np.array(hom), k, p), "segment")
+    return _checked(curve._op_from_hom(np.array(hom), k, p), "segment")

@@ -47,6 +47,11 @@ FloatArray = NDArray[np.float64]
 #: loop, about 2.5e8 a second here): about ten seconds.  Beyond it a SplineError says so.
 ELEVATE_WORK_LIMIT = 2.5e9
 
+#: Rational curves whose coordinates reach beyond 2^OP_SCALE_EXPONENT (or stay
+#: below its inverse) are operated on with exactly scaled coordinates (see
+#: ``_op_exponent``).
+OP_SCALE_EXPONENT = 64
+
 
 class CurveOperations:
     """The operations of :class:`~splinecad.BSplineCurve` (a base class, not used alone)."""
@@ -100,12 +105,57 @@ class CurveOperations:
         """
         if self._weights is None:
             return self._hom
+        e = self._op_exponent()
         tiny = np.finfo(float).tiny
-        if np.isfinite(self._hom).all() and not (
-                (np.abs(self._hom[:, :-1]) < tiny) & (self._ctrl != 0)).any():
-            return self._hom
+        ctrl = np.ldexp(self._ctrl, -e) if e else self._ctrl
+        hom = self._hom
+        if e:
+            with np.errstate(over="ignore", under="ignore"):
+                hom = np.hstack([ctrl * self._weights[:, None], self._weights[:, None]])
+        if np.isfinite(hom).all() and not ((np.abs(hom[:, :-1]) < tiny) & (ctrl != 0)).any():
+            return hom  # the weights as they are (the results keep them)
         w = np.ldexp(self._weights, -exponent(self._weights))
-        return np.hstack([self._ctrl * w[:, None], w[:, None]])
+        return np.hstack([ctrl * w[:, None], w[:, None]])
+
+    def _op_exponent(self) -> int:
+        """The power of two by which :meth:`_op_hom` divides a rational curve's coordinates.
+
+        Coordinates far from 1 (beyond 2^+-OP_SCALE_EXPONENT) times weights far
+        from 1 leave the normal range in ``P w`` or in the convex combinations of
+        an operation (coordinates 1e-312 with weights 1e-160: insert_knot moved
+        the curve by 1e-311, its own size), so the homogeneous points of such a
+        curve are formed from coordinates scaled exactly to about 1; the
+        operation's result is scaled back (:meth:`_op_from_hom`).  0 for
+        polynomial curves and coordinates near 1 (their results are unchanged).
+        """
+        if self._weights is None:
+            return 0
+        e = exponent(self._ctrl)
+        return e if abs(e) > OP_SCALE_EXPONENT else 0
+
+    def _op_points(self, pts: FloatArray) -> FloatArray:
+        """Coordinates from :meth:`_op_hom` units back to the curve's."""
+        e = self._op_exponent()
+        if not e:
+            return pts
+        with np.errstate(over="ignore"):
+            return np.ldexp(pts, e)
+
+    def _op_from_hom(self, hom: FloatArray, knots: FloatArray, degree: int) -> BSplineCurve:
+        """:meth:`_from_hom` for homogeneous points made by :meth:`_op_hom`."""
+        out = self._from_hom(hom, knots, degree)
+        if not self._op_exponent():
+            return out
+        return type(out)._fast(self._op_points(out._ctrl), out._knots, degree, out._weights)
+
+    def _op_closed_from_hom(self, hom: FloatArray, tau: FloatArray, degree: int) -> BSplineCurve:
+        """:meth:`_closed_from_hom` for homogeneous points made by :meth:`_op_hom`."""
+        if not self._op_exponent():
+            return self._closed_from_hom(hom, tau, degree)
+        w = hom[:, -1]
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            pts = self._op_points(hom[:, :-1] / w[:, None])
+        return type(self)._closed_fast(pts, tau, degree, w)
 
     def _check_inside(self, u: float, name: str = "u") -> float:
         x = as_real(u, name)
@@ -156,7 +206,7 @@ class CurveOperations:
         if self._periodic:
             return _checked(self._periodic_insert(x, times), "insert_knot")
         hom, k = _ops.insert_knot(self._op_hom(), self._knots, p, x, times)
-        return _checked(self._from_hom(hom, k, p), "insert_knot")
+        return _checked(self._op_from_hom(hom, k, p), "insert_knot")
 
     def _periodic_insert(self, x: float, times: int) -> BSplineCurve:
         p = self._degree
@@ -170,7 +220,7 @@ class CurveOperations:
             if x == tau[0]:
                 tau = np.append(tau, tau[-1])
             n += 1
-        return self._closed_from_hom(hom, tau, p)
+        return self._op_closed_from_hom(hom, tau, p)
 
     def remove_knot(self, u: float, times: int = 1, *, tol: float | None = None) -> BSplineCurve:
         """Remove the knot ``u`` ``times`` times (Tiller's algorithm, The NURBS Book A5.8).
@@ -318,7 +368,7 @@ class CurveOperations:
             if self._exact_seam():  # spans of the neighbouring periods shifted exactly
                 hom = _elevate.elevate_once(self._op_hom(), self._knots, p, data["bp"],
                                             data["bpidx"], ext2, n2, self.period or 0.0)
-                return self._closed_from_hom(hom, tau2, p + 1)
+                return self._op_closed_from_hom(hom, tau2, p + 1)
             # otherwise the curve as an open B-spline on a wider periodic extension of its
             # knots: the new knots outside the domain are then knots of it (the same floats
             # tau[r] + q * period), so no span is shifted by a period, which need not be
@@ -334,13 +384,13 @@ class CurveOperations:
             bpidx = np.ascontiguousarray((starts + p).astype(np.int64))
             hom = _elevate.elevate_once(np.ascontiguousarray(hom_big), big, p, bp, bpidx,
                                         ext2, n2)
-            return self._closed_from_hom(hom, tau2, p + 1)
+            return self._op_closed_from_hom(hom, tau2, p + 1)
         d, m = _knots.multiplicities(self._knots)
         k2 = np.repeat(d, m + 1)
         n2 = k2.size - p - 2
         hom = _elevate.elevate_once(self._op_hom(), self._knots, p, data["bp"], data["bpidx"],
                                     k2, n2)
-        return self._from_hom(hom, k2, p + 1)
+        return self._op_from_hom(hom, k2, p + 1)
 
     def split(self, u: float) -> tuple[BSplineCurve, BSplineCurve]:
         """Split at an interior parameter into two clamped curves on [a, u] and [u, b].
@@ -376,8 +426,8 @@ class CurveOperations:
         first = int(np.searchsorted(k, x, side="left"))
         left_hom, left_k = hom[:first], k[: first + p + 1]
         right_hom, right_k = hom[first:], k[first:]
-        return (_checked(base._from_hom(left_hom, left_k, p), "split"),
-                _checked(base._from_hom(right_hom, right_k, p), "split"))
+        return (_checked(base._op_from_hom(left_hom, left_k, p), "split"),
+                _checked(base._op_from_hom(right_hom, right_k, p), "split"))
 
     def bezier_segments(self) -> list[BSplineCurve]:
         """One clamped single-span curve (a Bezier piece) per non-empty knot span.
@@ -400,7 +450,7 @@ class CurveOperations:
         if rational:
             w = np.ascontiguousarray(pieces[:, :, -1])
             with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-                pts = pieces[:, :, :-1] / w[:, :, None]
+                pts = base._op_points(pieces[:, :, :-1] / w[:, :, None])
             _check_weights(w, "bezier_segments")
         else:
             pts, w = pieces, None
@@ -577,7 +627,7 @@ class CurveOperations:
         n_keep = int(np.searchsorted(k, b, side="left"))  # control points before the first b
         hom, k = hom[:n_keep], k[: n_keep + p + 1].copy()
         k[-1] = b
-        return _checked(self._from_hom(np.array(hom), k, p), "clamped")
+        return _checked(self._op_from_hom(np.array(hom), k, p), "clamped")
 
 
 def _affine(ctrl: FloatArray, lin: FloatArray, off: FloatArray) -> FloatArray:

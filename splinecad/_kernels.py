@@ -329,6 +329,162 @@ def _combine(ndu, L, li, kd, p, falling, hd):
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
+def _prepare_centred(knots, s, ctrl, wts, p, K, loc, aexp, nvals):
+    """Span ``s`` into loc[0] / aexp about the curve point C(u) itself (nvals = N_r(u)).
+
+    The quotient rule ``C' = (A' - w' C) / w`` cancels ``A'`` against ``w' C``:
+    where one active weight dominates (1.5e105 next to 3.4e-186) both are
+    ``w_max |P|``-sized while ``C'`` is the small weights' share, so the rounding of C
+    alone (eps |C| w') swamps it (a D1 of -6.4e14 came out as -3.9e291 on knots
+    1e-307 apart, and as inf one order up).  About C the homogeneous points are
+    ``w_r (P_r - C)`` with ``P_r - C = sum_q N_q w_q (P_r - P_q) / w``: differences
+    of the data, each rounded relative to itself, so the small weights' terms keep
+    their bits; the derivatives of the centred homogeneous curve are then
+    ``A^(k) - w^(k) C`` without cancellation.  The weights are scaled so that the
+    largest active ``N_r w_r`` is in [0.5, 1).  Cost O(p^2 dim): only used where the
+    plain form lost more than ``CANCELLED`` bits.
+    """
+    dim = ctrl.shape[1]
+    D = loc.shape[3]
+    o = s - p
+    e = math.frexp(knots[s + 1] - knots[s])[1]
+    b = _headroom_exponent(wts, o, p, nvals, K)
+    wsum = 0.0
+    for r in range(p + 1):
+        m, ew = math.frexp(wts[o + r])
+        loc[0, 0, r, dim] = math.ldexp(m, min(ew - b, 1000))
+        wsum += nvals[r] * loc[0, 0, r, dim]
+    lam = np.empty(p + 1)
+    dr = np.empty(p + 1)
+    for r in range(p + 1):
+        lam[r] = nvals[r] * loc[0, 0, r, dim] / wsum  # convex: sums to 1
+    for c in range(dim):
+        top = 0.0
+        for r in range(p + 1):
+            top = max(top, abs(ctrl[o + r, c]))
+        shift = 2 if top > 2.0 ** 1021 else 0  # quarters: no difference overflows
+        sc = 0.25 if shift else 1.0
+        dmax = 0.0
+        for r in range(p + 1):
+            acc = 0.0
+            for q in range(p + 1):
+                acc += lam[q] * (sc * ctrl[o + r, c] - sc * ctrl[o + q, c])
+            dr[r] = acc
+            dmax = max(dmax, abs(acc))
+        a = (math.frexp(dmax)[1] if dmax > 0.0 else 0) + shift
+        aexp[0, c] = a
+        for r in range(p + 1):
+            loc[0, 0, r, c] = math.ldexp(dr[r], shift - a) * loc[0, 0, r, dim]
+    for k in range(1, K + 1):
+        for r in range(p - k + 1):
+            inv = 1.0 / math.ldexp(knots[s + r + 1] - knots[s - p + r + k], -e)
+            for c in range(D):
+                loc[0, k, r, c] = (loc[0, k - 1, r + 1, c] - loc[0, k - 1, r, c]) * inv
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _headroom_exponent(wts, o, p, nvals, kd):
+    """The weights' divisor for derivatives where the active weights are small: the
+    largest active ``N_r w_r`` near 1, unless that puts the span's largest weight so
+    high that its derivatives of order <= kd (at most p!/(p-kd)! 4^kd times it)
+    would overflow; but never so far that the active weight sum drops below about
+    2^-900."""
+    room = 1010.0
+    for k in range(1, kd + 1):
+        room -= 2.0 + math.log2(p - k + 1)
+    act = _active_weight_exponent(wts, o, p, nvals)
+    b = act
+    for r in range(p + 1):
+        b = max(b, math.frexp(wts[o + r])[1] - int(room))
+    return min(b, act + 900)
+
+
+#: Bits the plain quotient rule may lose to cancellation (|numerator| below
+#: 2^-CANCELLED of its leading term) before the derivatives of that point are
+#: computed again about the curve point (:func:`_prepare_centred`).
+CANCELLED = 30
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _quotient(hd, binom, nd, kd, p, dim, sc, sexp):
+    """A4.2 in the scaled units into sc (sexp = 0), or carried order by order with
+    powers of two (:func:`_quotient_scaled`) where an intermediate order leaves the
+    range; True in the latter case."""
+    w0 = hd[0, dim]
+    for k in range(nd + 1):
+        sexp[k] = 0
+        for c in range(dim):
+            v = hd[k, c] if k <= kd else 0.0
+            for i in range(1, min(k, p) + 1):
+                v -= binom[k, i] * hd[i, dim] * sc[k - i, c]
+            sc[k, c] = v / w0
+            if not abs(sc[k, c]) <= QUOTIENT_LIMIT:
+                _quotient_scaled(hd, binom, nd, kd, p, dim, sc, sexp)
+                return True
+    return False
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _cancelled(hd, sc, sexp, kd, dim):
+    """True where some order's quotient-rule numerator lost more than CANCELLED bits."""
+    w0 = hd[0, dim]
+    for k in range(1, kd + 1):
+        for c in range(dim):
+            if math.ldexp(abs(sc[k, c]) * w0, sexp[k] + CANCELLED) < abs(hd[k, c]):
+                return True
+    return False
+
+
+#: Quotient-rule values (scaled units) beyond this magnitude make the rational
+#: derivatives of that point be computed again with a power of two per order.
+QUOTIENT_LIMIT = 2.0 ** 960
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _quotient_scaled(hd, binom, nd, kd, p, dim, sc, sexp):
+    """A4.2 with every order carried as ``sc[k, :] 2^sexp[k]`` (sc[k] in [0.5, 1)).
+
+    The plain recurrence ``S_k = (H_k - sum_i binom(k, i) W_i S_(k-i)) / W_0``
+    overflows in its intermediate orders when the weights' derivatives are far
+    larger than the weight itself (``|W_i / W_0|`` near 2^900 where active
+    weights differ by that much), giving inf or NaN (inf - inf) where the
+    derivative is finite or overflows only at the end.  Here each product is
+    formed as mantissa times an integer power of two, the terms of one order
+    are added at their largest exponent (far smaller ones vanish, as they would
+    in any rounding) and the order is renormalized: no intermediate overflows,
+    and the final power of two (applied by the caller) overflows only when
+    the derivative does, to an infinity of the computed sign.
+    """
+    w0 = hd[0, dim]
+    for c in range(dim):  # the point itself: a convex combination, never out of range
+        sc[0, c] = hd[0, c] / w0
+    sexp[0] = 0
+    for k in range(1, nd + 1):
+        top = -(1 << 40)
+        for c in range(dim):  # the largest exponent among the order's terms
+            if k <= kd and hd[k, c] != 0.0:
+                top = max(top, math.frexp(hd[k, c])[1])
+            for i in range(1, min(k, p) + 1):
+                m = binom[k, i] * hd[i, dim] * sc[k - i, c]
+                if m != 0.0:
+                    top = max(top, math.frexp(m)[1] + sexp[k - i])
+        if top == -(1 << 40):
+            top = 0
+        big = 0.0
+        for c in range(dim):
+            v = math.ldexp(hd[k, c], -top) if k <= kd else 0.0
+            for i in range(1, min(k, p) + 1):
+                m = binom[k, i] * hd[i, dim] * sc[k - i, c]
+                v -= math.ldexp(m, sexp[k - i] - top)
+            sc[k, c] = v / w0
+            big = max(big, abs(sc[k, c]))
+        e = math.frexp(big)[1] if big > 0.0 else 0
+        sexp[k] = top + e
+        for c in range(dim):
+            sc[k, c] = math.ldexp(sc[k, c], -e)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def _eval_chunk(knots, bp, bpidx, p, loc, fac, big, aexp, texp, origin, uscale, ctrl, wts,
                 kexp, inv, u, nd, left_side, binom, out, start, stop):
     """Derivatives 0..nd at u[start:stop] into out[j, 0..nd, :dim]."""
@@ -342,6 +498,7 @@ def _eval_chunk(knots, bp, bpidx, p, loc, fac, big, aexp, texp, origin, uscale, 
     nvals = np.empty(p + 1)
     hd = np.zeros((kd + 1, loc.shape[3]))
     sc = np.zeros((nd + 1, dim))
+    sexp = np.zeros(nd + 1, dtype=np.int64)
     falling = np.ones(kd + 1)  # p (p - 1) ... (p - k + 1), applied last as OCCT does
     for k in range(1, kd + 1):
         falling[k] = falling[k - 1] * (p - k + 1)
@@ -391,20 +548,18 @@ def _eval_chunk(knots, bp, bpidx, p, loc, fac, big, aexp, texp, origin, uscale, 
         if rational and not hd[0, dim] >= TINY_WEIGHT:
             for r in range(p + 1):
                 nvals[r] = ndu[r, p]
-            wexp = _active_weight_exponent(wts, span - p, p, nvals)
+            wexp = _headroom_exponent(wts, span - p, p, nvals, kd)
             _prepare_one(knots, span, ctrl, wts, p, kd, kexp, loc1, 0, aexp1, texp1, origin1,
                          wexp)
             _combine(ndu, loc1, 0, kd, p, falling, hd)
+        scaled = False
         if rational:  # A4.2 in the scaled units (the weight's orders above p vanish)
-            w0 = hd[0, dim]
-            for k in range(nd + 1):
-                for c in range(dim):
-                    v = hd[k, c] if k <= kd else 0.0
-                    for i in range(1, min(k, p) + 1):
-                        v -= binom[k, i] * hd[i, dim] * sc[k - i, c]
-                    sc[k, c] = v / w0
+            scaled = _quotient(hd, binom, nd, kd, p, dim, sc, sexp)
         for k in range(nd + 1):
             for c in range(dim):
+                if scaled:
+                    _put_ldexp(out, j, k, c, sc[k, c], aexp[hint, c] - k * texp[hint] + sexp[k])
+                    continue
                 if rational:
                     v = sc[k, c]
                 elif k <= kd:
@@ -419,6 +574,15 @@ def _eval_chunk(knots, bp, bpidx, p, loc, fac, big, aexp, texp, origin, uscale, 
         if rational:
             for c in range(dim):
                 _add_origin(out, j, c, sc[0, c], origin[hint, c], aexp[hint, c])
+            if nd > 0 and _cancelled(hd, sc, sexp, kd, dim):  # again about C(u) itself
+                for r in range(p + 1):
+                    nvals[r] = ndu[r, p]
+                _prepare_centred(knots, span, ctrl, wts, p, kd, loc1, aexp1, nvals)
+                _combine(ndu, loc1, 0, kd, p, falling, hd)
+                _quotient(hd, binom, nd, kd, p, dim, sc, sexp)
+                for k in range(1, nd + 1):
+                    for c in range(dim):
+                        _put_ldexp(out, j, k, c, sc[k, c], aexp1[0, c] - k * texp[hint] + sexp[k])
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")

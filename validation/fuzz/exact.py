@@ -46,6 +46,9 @@ try:  # MPFR through gmpy2: the same 256-bit arithmetic as mpmath's, several tim
     MPF: Any = gmpy2.mpfr
     floor: Any = gmpy2.floor
     acos: Any = gmpy2.acos
+
+    def _precision(bits: int) -> Any:
+        return gmpy2.local_context(gmpy2.get_context(), precision=bits)
 except ImportError:  # pragma: no cover - gmpy2 is in the test extra
     import mpmath
 
@@ -54,6 +57,9 @@ except ImportError:  # pragma: no cover - gmpy2 is in the test extra
     MPF = _CTX.mpf
     floor = _CTX.floor
     acos = _CTX.acos
+
+    def _precision(bits: int) -> Any:
+        return _CTX.workprec(bits)
 MPF_TYPE = type(MPF(0))
 EPS = 2.0 ** -53
 TINY_SUB = 2.0 ** -1074
@@ -156,7 +162,25 @@ def reference(curve: BSplineCurve, u: Any, n: int, side: str = "right") -> Refer
     """Exact D^0..D^n of ``curve`` at ``u`` (inside the domain) with float64 error bounds.
 
     ``u`` is a float or a 256-bit number (e.g. an exactly wrapped parameter).
+
+    For NURBS the working precision grows with the span of the weights: the
+    homogeneous points ``w_i (P_i - O)`` of one span differ by the weights'
+    ratio, and the quotient rule cancels them (``A' - w' C``), so with active
+    weights 2^967 apart (1.5e105 next to 3.4e-186) 256 bits kept nothing of the
+    smaller ones and called a derivative of 6e14 "exactly 0".  256 bits plus the
+    weights' exponent range keep 256 significant bits of every term.
     """
+    w = curve.weights
+    if w is not None:
+        ew = np.frexp(np.asarray(w, dtype=np.float64))[1]
+        extra = int(ew.max() - ew.min()) if ew.size else 0
+        if extra > 0:
+            with _precision(256 + 2 * extra):
+                return _reference(curve, u, n, side)
+    return _reference(curve, u, n, side)
+
+
+def _reference(curve: BSplineCurve, u: Any, n: int, side: str) -> Reference:
     kn = [MPF(float(x)) for x in curve.knots]
     p = curve.degree
     nc = curve.n_control
@@ -219,7 +243,11 @@ def compare(computed: np.ndarray, ref: Reference) -> tuple[str | None, float, in
             x = float(computed[k, c])
             representable = abs(v) <= FMAX * (1 - EPS)
             if not np.isfinite(x):
-                if representable:
+                # an infinity where the rounding the conditioning allows (b) is itself beyond
+                # the float range is within that conditioning, like any finite result there
+                # (below): an exactly-0 D2 of a rational line on knots 1e-307 apart whose
+                # equal weights, perturbed by one ulp, give a D2 of 1e471
+                if representable and not (np.isinf(x) and b > FMAX):
                     return "nonfinite", float("inf"), k, c
                 if np.isnan(x):
                     return "nan-overflow", float("inf"), k, c

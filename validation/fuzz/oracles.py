@@ -148,6 +148,8 @@ def derivatives(ns: dict[str, Any], args: dict[str, Any]) -> list[Problem]:
         else:
             ref = reference(c, float(x), nn, side)
         problem, ratio, k, coord = compare(flat[j], ref)
+        if problem and args["wrap"] and _wrap_near_knot(c, xw, float(x), nn, flat[j]):
+            problem = None
         if problem:
             order = "D0" if k == 0 else (f"D{k}>degree" if k > c.degree else f"D{k}")
             if nn > 1000:
@@ -159,6 +161,32 @@ def derivatives(ns: dict[str, Any], args: dict[str, Any]) -> list[Problem]:
                       f" exact {float(ref.value[k][coord]):.17g}, error/bound {ratio:.3g}")
             return [(WRONG if problem == "wrong" else NONFINITE, sig, detail)]
     return []
+
+
+def _wrap_near_knot(c: BSplineCurve, xw: Any, x: float, nn: int, got: np.ndarray) -> bool:
+    """True when ``got`` is a one-sided limit at a knot within the wrap's rounding of ``xw``.
+
+    Wrapping a parameter by the period in float rounds it by up to a few
+    eps |x|; where that lands it within the rounding of a knot at which some
+    derivative jumps (a degree-1 closed curve's seam: t = -62.89 wraps to
+    56.55161232012970 or ...74 = b, i.e. the last span's D1 or the first
+    one's), the two one-sided values are both correct answers for the
+    parameter the caller gave; the D^(k+1) bound above does not cover a jump.
+    """
+    delta = 8 * EPS * abs(MPF(x)) + 4 * EPS * (abs(MPF(c.domain[0])) + abs(MPF(c.domain[1])))
+    a, b = MPF(c.domain[0]), MPF(c.domain[1])
+    for kn in np.unique(c.knots[c.degree: c.n_control + 1]):
+        km = MPF(float(kn))
+        near = abs(km - xw) <= delta or (km == a and abs(b - xw) <= delta) or (
+            km == b and abs(xw - a) <= delta)
+        if not near:
+            continue
+        for side in ("left", "right"):
+            if (km == a and side == "left") or (km == b and side == "right"):
+                continue
+            if compare(got, reference(c, km, nn, side))[0] is None:
+                return True
+    return False
 
 
 def _mod(x: Any, period: Any) -> Any:
