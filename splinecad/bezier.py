@@ -32,6 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._inputs import as_count, as_float_array, as_real, check_finite, fmt, readonly
+from ._scale import exponent
 from ._scale import norm as _norm
 from .bspline import BSplineCurve
 from .errors import (
@@ -96,7 +97,13 @@ class BezierCurve:
     Evaluation is de Casteljau's algorithm on the homogeneous control points;
     derivatives are de Casteljau on the hodographs (forward differences scaled
     by ``p / (b - a)``), and for rational curves the quotient rule (The NURBS
-    Book, A4.2).  Shapes follow :class:`~splinecad.BSplineCurve`: ``curve(t)``
+    Book, A4.2).  Rational curves inside their interval are evaluated by the
+    B-spline kernels instead (their single-span :meth:`to_bspline`), which
+    scale coordinates, weights and parameter exactly: no overflow or underflow
+    for weights and coordinates anywhere in the float range (``P w`` of
+    7e239 x 9e77 gave -inf).  Homogeneous points that would leave the normal
+    range are kept exactly scaled by powers of two for subdivision and
+    elevation.  Shapes follow :class:`~splinecad.BSplineCurve`: ``curve(t)``
     is ``t.shape + (dim,)``, ``derivatives(t, n)`` is ``t.shape + (n + 1, dim)``.
 
     Examples
@@ -109,12 +116,14 @@ class BezierCurve:
            [0.        , 1.41421356]])
     """
 
-    __slots__ = ("_ctrl", "_weights", "_a", "_b", "_hom")
+    __slots__ = ("_ctrl", "_weights", "_a", "_b", "_hom", "_hexp", "_bs")
     _ctrl: FloatArray
     _weights: FloatArray | None
     _a: float
     _b: float
     _hom: FloatArray
+    _hexp: int  # the homogeneous coordinates are the control points times 2^-_hexp
+    _bs: BSplineCurve | None  # the curve as a B-spline, made on first rational evaluation
 
     def __init__(self, control_points: ArrayLike, *, weights: ArrayLike | None = None,
                  interval: tuple[float, float] = (0.0, 1.0)) -> None:
@@ -152,8 +161,23 @@ class BezierCurve:
         set_(self, "_weights", None if w is None else readonly(w))
         set_(self, "_a", a)
         set_(self, "_b", b)
-        hom = ctrl if w is None else np.hstack([ctrl * w[:, None], w[:, None]])
+        hexp = 0
+        if w is None:
+            hom = ctrl
+        else:
+            with np.errstate(over="ignore", under="ignore"):
+                hom = np.hstack([ctrl * w[:, None], w[:, None]])
+            if not np.isfinite(hom).all() or (
+                    (np.abs(hom[:, :-1]) < np.finfo(float).tiny) & (ctrl != 0)).any():
+                # P w overflows (7e239 x 9e77) or leaves the normal range: both
+                # scaled by exact powers of two (the weights' common factor is free,
+                # the coordinates' is undone by _from_homogeneous and evaluate)
+                hexp = exponent(ctrl)
+                ws = np.ldexp(w, -exponent(w))
+                hom = np.hstack([np.ldexp(ctrl, -hexp) * ws[:, None], ws[:, None]])
         set_(self, "_hom", readonly(np.ascontiguousarray(hom)))
+        set_(self, "_hexp", hexp)
+        set_(self, "_bs", None)
 
     @classmethod
     def _fast(cls, ctrl: FloatArray, w: FloatArray | None, a: float, b: float) -> BezierCurve:
@@ -164,11 +188,33 @@ class BezierCurve:
 
     @classmethod
     def _from_homogeneous(cls, hom: FloatArray, rational: bool, a: float,
-                          b: float) -> BezierCurve:
+                          b: float, hexp: int = 0) -> BezierCurve:
         if not rational:
             return cls._fast(hom, None, a, b)
         w = hom[:, -1]
-        return cls._fast(hom[:, :-1] / w[:, None], w, a, b)
+        pts = hom[:, :-1] / w[:, None]
+        if hexp:
+            with np.errstate(over="ignore"):
+                pts = np.ldexp(pts, hexp)
+        if not np.isfinite(pts).all():
+            raise NonFiniteError("the result's control points leave the float range")
+        return cls._fast(pts, w, a, b)
+
+    def _bspline(self) -> BSplineCurve:
+        """The same curve as a B-spline (cached): rational evaluation by the kernels,
+        which scale coordinates, weights and parameters exactly (splinecad._kernels)."""
+        bs = self._bs
+        if bs is None:
+            bs = self.to_bspline()
+            object.__setattr__(self, "_bs", bs)
+        return bs
+
+    def _inside(self, t: ArrayLike) -> bool:
+        u = np.asarray(t)
+        if u.dtype.kind not in "iuf" or u.size == 0:
+            return False
+        with np.errstate(invalid="ignore"):
+            return bool(np.all((u >= self._a) & (u <= self._b)))
 
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError(f"BezierCurve is immutable; cannot set {name!r}")
@@ -266,10 +312,14 @@ class BezierCurve:
                [1.5],
                [4. ]])
         """
+        if self._weights is not None and self._inside(t):
+            return self._bspline()(t)
         s, shape = self._local(t, extrapolate)
         h = _de_casteljau(self._hom, s)
         if self._weights is not None:
             h = h[:, :-1] / h[:, -1:]
+            if self._hexp:
+                h = np.ldexp(h, self._hexp)
         return h.reshape(shape + (self.dim,))
 
     def _hom_derivatives(self, s: FloatArray, n: int) -> FloatArray:
@@ -304,6 +354,8 @@ class BezierCurve:
         n = as_count(n, "n")
         if side not in ("right", "left"):
             raise SplineError(f"side must be 'right' or 'left', got {side!r}")
+        if self._weights is not None and self._inside(t):
+            return self._bspline().derivatives(t, n)
         s, shape = self._local(t, extrapolate)
         hd = self._hom_derivatives(s, n)
         if self._weights is None:
@@ -316,6 +368,8 @@ class BezierCurve:
             for i in range(1, k + 1):
                 v -= math.comb(k, i) * w[:, i, None] * out[:, k - i, :]
             out[:, k, :] = v / w[:, 0, None]
+        if self._hexp:
+            out = np.ldexp(out, self._hexp)
         return out.reshape(shape + (n + 1, self.dim))
 
     # -- operations -------------------------------------------------------------------
@@ -342,8 +396,8 @@ class BezierCurve:
         s = (x - self._a) / (self._b - self._a)
         left, right = _split_polygon(self._hom, s)
         rat = self.is_rational
-        return (BezierCurve._from_homogeneous(left, rat, self._a, x),
-                BezierCurve._from_homogeneous(right, rat, x, self._b))
+        return (BezierCurve._from_homogeneous(left, rat, self._a, x, self._hexp),
+                BezierCurve._from_homogeneous(right, rat, x, self._b, self._hexp))
 
     def reparametrized(self, interval: tuple[float, float]) -> BezierCurve:
         """The same control points on another interval (same shape, new speed).
@@ -374,7 +428,8 @@ class BezierCurve:
         new = np.zeros((p + 2, hom.shape[1]))
         new[1:] += alpha[1:] * hom
         new[:-1] += (1.0 - alpha[:-1]) * hom
-        return BezierCurve._from_homogeneous(new, self.is_rational, self._a, self._b)
+        return BezierCurve._from_homogeneous(new, self.is_rational, self._a, self._b,
+                                             self._hexp)
 
     def reversed(self) -> BezierCurve:
         """The same curve traversed backwards on the same interval."""
