@@ -166,9 +166,30 @@ def clamped_from_parameters(parameters: ArrayLike, degree: int) -> FloatArray:
         )
     check_increasing(u, "parameters", KnotVectorError, strict=True)
     m = u.size - 1
-    c = np.concatenate([[0.0], np.cumsum(u)])
-    inner = (c[1 + p: m + 1] - c[1: m + 1 - p]) / p if m > p else np.empty(0)
-    return np.concatenate([np.full(p + 1, u[0]), inner, np.full(p + 1, u[-1])])
+    if m > p:
+        # each window summed on its own (a running sum's differences lose the
+        # parameters' bits and need not increase): float sums are monotone in
+        # their terms, so the averages never decrease; halved first near the
+        # float range, clipped to [u_0, u_m] against the last rounding
+        win = np.lib.stride_tricks.sliding_window_view(u[1:m], p)
+        big = float(np.abs(u).max()) > 2.0 ** 1000
+        inner = (win / p).sum(axis=1) if big else win.sum(axis=1) / p
+        inner = np.clip(inner, u[0], u[-1])
+    else:
+        inner = np.empty(0)
+    out = np.concatenate([np.full(p + 1, u[0]), inner, np.full(p + 1, u[-1])])
+    gaps = np.diff(out)
+    bad = (gaps > 0) & (gaps < MIN_GAP)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise KnotVectorError(
+            f"parameters {u.tolist() if u.size <= 8 else '(' + str(u.size) + ' values)'} give"
+            f" knots[{i}] = {float(out[i])!r} and knots[{i + 1}] = {float(out[i + 1])!r},"
+            f" distinct but closer than the smallest normal float MIN_GAP = {MIN_GAP!r}, which"
+            " no curve can have;"
+            " the parameters must be further apart"
+        )
+    return out
 
 
 def multiplicities(knots: ArrayLike) -> tuple[FloatArray, NDArray[np.intp]]:
