@@ -367,7 +367,8 @@ class CurveOperations:
             ext2 = _knots.periodic_extension(tau2, p + 1, n2)
             if self._exact_seam():  # spans of the neighbouring periods shifted exactly
                 hom = _elevate.elevate_once(self._op_hom(), self._knots, p, data["bp"],
-                                            data["bpidx"], ext2, n2, self.period or 0.0)
+                                            data["bpidx"], ext2, n2, self.period or 0.0,
+                                            rational=self._weights is not None)
                 return self._op_closed_from_hom(hom, tau2, p + 1)
             # otherwise the curve as an open B-spline on a wider periodic extension of its
             # knots: the new knots outside the domain are then knots of it (the same floats
@@ -383,13 +384,13 @@ class CurveOperations:
             bp = np.ascontiguousarray(np.concatenate([dom[starts], dom[-1:]]))
             bpidx = np.ascontiguousarray((starts + p).astype(np.int64))
             hom = _elevate.elevate_once(np.ascontiguousarray(hom_big), big, p, bp, bpidx,
-                                        ext2, n2)
+                                        ext2, n2, rational=self._weights is not None)
             return self._op_closed_from_hom(hom, tau2, p + 1)
         d, m = _knots.multiplicities(self._knots)
         k2 = np.repeat(d, m + 1)
         n2 = k2.size - p - 2
         hom = _elevate.elevate_once(self._op_hom(), self._knots, p, data["bp"], data["bpidx"],
-                                    k2, n2)
+                                    k2, n2, rational=self._weights is not None)
         return self._op_from_hom(hom, k2, p + 1)
 
     def split(self, u: float) -> tuple[BSplineCurve, BSplineCurve]:
