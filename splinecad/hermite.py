@@ -41,6 +41,7 @@ from ._inputs import (
     fmt,
     readonly,
 )
+from ._scale import exponent
 from .bezier import BezierCurve
 from .bspline import BSplineCurve
 from .errors import (
@@ -85,6 +86,41 @@ def _blending(t: FloatArray, a: float, b: float, n: int) -> FloatArray:
 
     ``d^k/dt^k`` is ``dt^-k d^k/dtau^k``; the tangent terms carry one factor dt.
     """
+    terms, powers, m, e, dt = _blending_parts(t, a, b, n)
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = np.stack([np.ldexp(term * (1.0 / m) ** k, -k * e) if k else term
+                        for term, k in zip(terms, powers)], axis=-1) + 0.0  # no -0
+    if not np.isfinite(out).all():
+        raise NonFiniteError(
+            f"derivative {n} of the blending terms on [{fmt(a)}, {fmt(b)}] (width {fmt(dt)})"
+            " lies beyond the float range"
+        )
+    return out
+
+
+def _segment_rows(t: FloatArray, a: float, b: float, n: int, pts: FloatArray) -> FloatArray:
+    """``blending(t, n) @ pts`` with the powers of two of dt and of the data applied last.
+
+    The terms' factors dt^-k can lie beyond the float range where their products
+    with the data do not (D3 on an interval 8e229 wide: 6 / dt^2 = 8e-460 underflowed
+    to 0, so D3 = 6 (T0 + T1) / dt^2 = 3.5e-249 came out 0): each group of terms with
+    the same power of dt is combined in scaled units and scaled once.
+    """
+    terms, powers, m, e, _ = _blending_parts(t, a, b, n)
+    pe = exponent(pts)
+    ps = np.ldexp(pts, -pe)
+    out = np.zeros(np.shape(terms[0]) + (pts.shape[1],))
+    with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+        for k in sorted(set(powers)):
+            w = np.stack([term * (1.0 / m) ** k if kk == k else np.zeros_like(term)
+                          for term, kk in zip(terms, powers)], axis=-1)
+            out = out + np.ldexp(w @ ps, -k * e + pe)
+    return np.asarray(out + 0.0)
+
+
+def _blending_parts(t: FloatArray, a: float, b: float,
+                    n: int) -> tuple[list[FloatArray], list[int], float, int, float]:
+    """The terms in tau, the power k of 1/dt each carries, and dt = m 2^e."""
     with np.errstate(over="ignore"):
         dt = b - a
         if not np.isfinite(dt):  # an interval wider than the float range: exact halves
@@ -92,34 +128,34 @@ def _blending(t: FloatArray, a: float, b: float, n: int) -> FloatArray:
         else:
             tau = (t - a) / dt
     one, zero = np.ones_like(tau), np.zeros_like(tau)
+    # dt^-k as (1/m)^k 2^(-k e), dt = m 2^e: the power of two applied last, in one
+    # rounding (1/dt/dt/dt rounded into the subnormal range and the factor 12 then
+    # multiplied that rounding: 6 subnormal ulps off at dt = 1.5e107)
+    with np.errstate(over="ignore"):
+        fin = bool(np.isfinite(dt))
+    m, e = np.frexp(dt if fin else b * 0.5 - a * 0.5)
+    e = int(e) + (0 if fin else 1)
     if n == 0:
         h00 = (2 * tau - 3) * tau * tau + 1
         # h01 in its own Horner form: 1 - h00 cancels near tau = 0 (h01 ~ 3 tau^2 is then
         # far below 1, and 1 - h00 rounds it relative to 1)
         terms = [h00, (3 - 2 * tau) * tau * tau, ((tau - 2) * tau + 1) * tau,
                  (tau - 1) * tau * tau]
-        scale = [1.0, 1.0, dt, dt]
+        powers = [0, 0, -1, -1]
     elif n == 1:
         d00 = 6 * (tau - 1) * tau
         terms = [d00, -d00, (3 * tau - 4) * tau + 1, (3 * tau - 2) * tau]
-        scale = [1 / dt, 1 / dt, 1.0, 1.0]
+        powers = [1, 1, 0, 0]
     elif n == 2:
         d00 = 12 * tau - 6
         terms = [d00, -d00, 6 * tau - 4, 6 * tau - 2]
-        scale = [1 / dt / dt, 1 / dt / dt, 1 / dt, 1 / dt]
+        powers = [2, 2, 1, 1]
     elif n == 3:
         terms = [12 * one, -12 * one, 6 * one, 6 * one]
-        scale = [1 / dt / dt / dt, 1 / dt / dt / dt, 1 / dt / dt, 1 / dt / dt]
+        powers = [3, 3, 2, 2]
     else:
-        terms, scale = [zero, zero, zero, zero], [1.0, 1.0, 1.0, 1.0]
-    with np.errstate(over="ignore", invalid="ignore"):
-        out = np.stack([term * f for term, f in zip(terms, scale)], axis=-1) + 0.0  # no -0
-    if not np.isfinite(out).all():
-        raise NonFiniteError(
-            f"derivative {n} of the blending terms on [{fmt(a)}, {fmt(b)}] (width {fmt(dt)})"
-            " lies beyond the float range"
-        )
-    return out
+        terms, powers = [zero, zero, zero, zero], [0, 0, 0, 0]
+    return terms, powers, float(m), e, float(dt)
 
 
 def _as_points(value: ArrayLike, name: str, count: int | None = None) -> FloatArray:
@@ -240,14 +276,14 @@ class HermiteSegment:
     def evaluate(self, t: ArrayLike, *, extrapolate: bool = False) -> FloatArray:
         """Points from the seed's blending terms, shape ``t.shape + (dim,)``."""
         u = self._check(t, extrapolate)
-        return _combine(_blending(u, self._t0, self._t1, 0), self._pts)
+        return _segment_rows(u, self._t0, self._t1, 0, self._pts)
 
     def derivatives(self, t: ArrayLike, n: int = 1, *, side: Literal["right", "left"] = "right",
                     extrapolate: bool = False) -> FloatArray:
         """Derivatives of orders 0..n, shape ``t.shape + (n + 1, dim)`` (``side`` is moot)."""
         n = as_count(n, "n")
         u = self._check(t, extrapolate)
-        rows = [_combine(_blending(u, self._t0, self._t1, k), self._pts) for k in range(n + 1)]
+        rows = [_segment_rows(u, self._t0, self._t1, k, self._pts) for k in range(n + 1)]
         return np.stack(rows, axis=-2)
 
     def to_bezier(self) -> BezierCurve:
@@ -260,16 +296,6 @@ class HermiteSegment:
     def to_bspline(self) -> BSplineCurve:
         """The exact clamped single-span cubic :class:`~splinecad.BSplineCurve`."""
         return self.to_bezier().to_bspline()
-
-
-def _combine(weights: FloatArray, pts: FloatArray) -> FloatArray:
-    """``weights @ pts``; sums that overflow are redone with the data exactly scaled."""
-    with np.errstate(over="ignore", invalid="ignore"):
-        out = weights @ pts
-        if np.isfinite(out).all():
-            return np.asarray(out)
-        e = max(int(np.frexp(np.abs(pts).max())[1]), 0)
-        return np.asarray(np.ldexp(weights @ np.ldexp(pts, -e), e))
 
 
 def _rebuild_segment(p0: FloatArray, p1: FloatArray, d0: FloatArray, d1: FloatArray,

@@ -205,6 +205,8 @@ def operation(ns: dict[str, Any], args: dict[str, Any]) -> list[Problem]:
         exact = sum((h - lo_) ** 2 for h, lo_ in zip(hi, lo)) ** 0.5
         if not np.isfinite(r) and exact <= FMAX:
             return [(NONFINITE, "size overflows", f"size={r!r}, exact {float(exact):.6g}")]
+        if exact > FMAX and r == float(FMAX):
+            return []  # documented: a diagonal beyond the float range saturates (_scale)
         if abs(MPF(float(r)) - exact) > 4 * c.dim * EPS * exact + TINY_SUB:
             return [(WRONG, "size inaccurate", f"size={r!r}, exact {float(exact):.17g}")]
         return []
@@ -626,7 +628,11 @@ def segment(ns: dict[str, Any], args: dict[str, Any]) -> list[Problem]:
                 got = float(r[j, k, c])
                 if not np.isfinite(got) and abs(exact) <= FMAX:
                     return [(NONFINITE, f"HermiteSegment D{k}", f"t={x!r}")]
-                if abs(MPF(got) - exact) > 64 * EPS * mag + TINY_SUB:
+                if np.isinf(got) and abs(exact) > FMAX and (got > 0) == (exact > 0):
+                    continue  # the exact value overflows: an infinity of its sign is right
+                # the sum of four products and the blending factor: each of those 8
+                # roundings may lose half a subnormal ulp (D2 of 3.38e-316: 1.2 ulps off)
+                if abs(MPF(got) - exact) > 64 * EPS * mag + 8 * TINY_SUB:
                     return [(WRONG, f"HermiteSegment D{k}",
                              f"t={x!r}: {got!r} vs {float(exact)!r}")]
     return []
