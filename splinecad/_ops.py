@@ -38,8 +38,12 @@ def _insert_once(ctrl: FloatArray, knots: FloatArray, p: int,
     new_ctrl[: k - p + 1] = ctrl[: k - p + 1]
     new_ctrl[k - s + 1:] = ctrl[k - s:]
     i = np.arange(k - p + 1, k - s + 1)
-    alpha = (u - knots[i]) / (knots[i + p] - knots[i])
-    new_ctrl[i] = alpha[:, None] * ctrl[i] + (1.0 - alpha)[:, None] * ctrl[i - 1]
+    # 1 - alpha from its own numerator: next to a knot, 1 - alpha rounded relative to 1
+    # (6.8e-16 with 16% error) and a large weight times it moved the curve by 6e-4
+    den = knots[i + p] - knots[i]
+    alpha = (u - knots[i]) / den
+    beta = (knots[i + p] - u) / den
+    new_ctrl[i] = alpha[:, None] * ctrl[i] + beta[:, None] * ctrl[i - 1]
     return new_ctrl, new_knots
 
 
@@ -61,8 +65,8 @@ def periodic_insert_once(ctrl: FloatArray, ext_knots: FloatArray, p: int, n: int
         if i <= k - p:
             q = ctrl[i % n]
         elif i <= k - s:
-            alpha = (u - t[i]) / (t[i + p] - t[i])
-            q = alpha * ctrl[i % n] + (1.0 - alpha) * ctrl[(i - 1) % n]
+            den = t[i + p] - t[i]  # 1 - alpha from its own numerator (see _insert_once)
+            q = (u - t[i]) / den * ctrl[i % n] + (t[i + p] - u) / den * ctrl[(i - 1) % n]
         else:
             q = ctrl[(i - 1) % n]
         out[i % (n + 1)] = q
@@ -123,8 +127,10 @@ def bezier_pieces(ctrl: FloatArray, knots: FloatArray, p: int) -> tuple[FloatArr
         e[:, p] = d[:, p]                                     # F_i' = E_(p - i'), E_0 = P_k
         for r in range(1, p + 1):
             ll = loc[r:]
-            alpha = ((a - t[:, ll]) / (t[:, ll + p + 1 - r] - t[:, ll]))[..., None]
-            d[:, r:] = (1.0 - alpha) * d[:, r - 1: p] + alpha * d[:, r:]
+            den = t[:, ll + p + 1 - r] - t[:, ll]
+            alpha = ((a - t[:, ll]) / den)[..., None]
+            beta = ((t[:, ll + p + 1 - r] - a) / den)[..., None]  # 1 - alpha, unrounded
+            d[:, r:] = beta * d[:, r - 1: p] + alpha * d[:, r:]
             e[:, p - r] = d[:, p]
         # second triangle: knots s_1..s_p = a, s_(p+1)..s_2p = knots[k+1 .. k+p]
         s_hi = t[:, p + 1:]                                   # s_(p+1+m) = t[:, p + 1 + m]
@@ -132,8 +138,10 @@ def bezier_pieces(ctrl: FloatArray, knots: FloatArray, p: int) -> tuple[FloatArr
         out_c[:, 0] = e[:, 0]
         for r in range(1, p + 1):
             ii = loc[r:]                                      # i' = r .. p
-            alpha = ((b - a) / (s_hi[:, ii - r] - a))[..., None]
-            e[:, r:] = (1.0 - alpha) * e[:, r - 1: p] + alpha * e[:, r:]
+            den = s_hi[:, ii - r] - a
+            alpha = ((b - a) / den)[..., None]
+            beta = ((s_hi[:, ii - r] - b) / den)[..., None]  # 1 - alpha, unrounded
+            e[:, r:] = beta * e[:, r - 1: p] + alpha * e[:, r:]
             out_c[:, r] = e[:, r]
     if n_span > 1:
         # interior breakpoints of multiplicity <= p: the curve is continuous there
