@@ -48,7 +48,7 @@ try:  # MPFR through gmpy2: the same 256-bit arithmetic as mpmath's, several tim
     acos: Any = gmpy2.acos
 
     def _precision(bits: int) -> Any:
-        return gmpy2.local_context(gmpy2.get_context(), precision=bits)
+        return gmpy2.context(gmpy2.get_context(), precision=bits)
 except ImportError:  # pragma: no cover - gmpy2 is in the test extra
     import mpmath
 
