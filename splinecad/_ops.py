@@ -7,6 +7,8 @@ so every algorithm here is the non-rational one.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -24,6 +26,21 @@ def insert_knot(ctrl: FloatArray, knots: FloatArray, p: int, u: float,
     return ctrl, knots
 
 
+def _pair(num_a: Any, num_b: Any, den: Any) -> tuple[Any, Any]:
+    """``(alpha, 1 - alpha)`` with ``alpha = num_a / den`` and ``num_a + num_b = den``.
+
+    The smaller of the two comes from its own numerator and the other is 1 minus
+    it: next to a knot ``1 - alpha`` rounded relative to 1 carried 16% error
+    (6.8e-16), and a weight 1e14 times the other's moved a split closed curve by
+    5.9e-4; the larger one as 1 minus the smaller keeps ``alpha x + (1 - alpha) x``
+    equal to x as before (a constant curve stays constant).
+    """
+    a = num_a / den
+    b = num_b / den
+    small_a = a <= b
+    return np.where(small_a, a, 1.0 - b), np.where(small_a, 1.0 - a, b)
+
+
 def _insert_once(ctrl: FloatArray, knots: FloatArray, p: int,
                  u: float) -> tuple[FloatArray, FloatArray]:
     n = ctrl.shape[0]
@@ -38,12 +55,11 @@ def _insert_once(ctrl: FloatArray, knots: FloatArray, p: int,
     new_ctrl[: k - p + 1] = ctrl[: k - p + 1]
     new_ctrl[k - s + 1:] = ctrl[k - s:]
     i = np.arange(k - p + 1, k - s + 1)
-    # 1 - alpha from its own numerator: next to a knot, 1 - alpha rounded relative to 1
-    # (6.8e-16 with 16% error) and a large weight times it moved the curve by 6e-4
-    den = knots[i + p] - knots[i]
-    alpha = (u - knots[i]) / den
-    beta = (knots[i + p] - u) / den
-    new_ctrl[i] = alpha[:, None] * ctrl[i] + beta[:, None] * ctrl[i - 1]
+    alpha, beta = _pair((u - knots[i]), (knots[i + p] - u), knots[i + p] - knots[i])
+    mix = alpha[:, None] * ctrl[i] + beta[:, None] * ctrl[i - 1]
+    # a coordinate equal at both points stays exactly that value (alpha x + beta x can be
+    # an ulp off: a constant curve became non-constant and its inserted knot not removable)
+    new_ctrl[i] = np.where(ctrl[i] == ctrl[i - 1], ctrl[i], mix)
     return new_ctrl, new_knots
 
 
@@ -65,8 +81,9 @@ def periodic_insert_once(ctrl: FloatArray, ext_knots: FloatArray, p: int, n: int
         if i <= k - p:
             q = ctrl[i % n]
         elif i <= k - s:
-            den = t[i + p] - t[i]  # 1 - alpha from its own numerator (see _insert_once)
-            q = (u - t[i]) / den * ctrl[i % n] + (t[i + p] - u) / den * ctrl[(i - 1) % n]
+            al, be = _pair(u - t[i], t[i + p] - u, t[i + p] - t[i])  # see _pair
+            q = np.where(ctrl[i % n] == ctrl[(i - 1) % n], ctrl[i % n],
+                         al * ctrl[i % n] + be * ctrl[(i - 1) % n])
         else:
             q = ctrl[(i - 1) % n]
         out[i % (n + 1)] = q
@@ -127,10 +144,9 @@ def bezier_pieces(ctrl: FloatArray, knots: FloatArray, p: int) -> tuple[FloatArr
         e[:, p] = d[:, p]                                     # F_i' = E_(p - i'), E_0 = P_k
         for r in range(1, p + 1):
             ll = loc[r:]
-            den = t[:, ll + p + 1 - r] - t[:, ll]
-            alpha = ((a - t[:, ll]) / den)[..., None]
-            beta = ((t[:, ll + p + 1 - r] - a) / den)[..., None]  # 1 - alpha, unrounded
-            d[:, r:] = beta * d[:, r - 1: p] + alpha * d[:, r:]
+            alpha, beta = _pair(a - t[:, ll], t[:, ll + p + 1 - r] - a,
+                                t[:, ll + p + 1 - r] - t[:, ll])
+            d[:, r:] = beta[..., None] * d[:, r - 1: p] + alpha[..., None] * d[:, r:]
             e[:, p - r] = d[:, p]
         # second triangle: knots s_1..s_p = a, s_(p+1)..s_2p = knots[k+1 .. k+p]
         s_hi = t[:, p + 1:]                                   # s_(p+1+m) = t[:, p + 1 + m]
@@ -138,10 +154,8 @@ def bezier_pieces(ctrl: FloatArray, knots: FloatArray, p: int) -> tuple[FloatArr
         out_c[:, 0] = e[:, 0]
         for r in range(1, p + 1):
             ii = loc[r:]                                      # i' = r .. p
-            den = s_hi[:, ii - r] - a
-            alpha = ((b - a) / den)[..., None]
-            beta = ((s_hi[:, ii - r] - b) / den)[..., None]  # 1 - alpha, unrounded
-            e[:, r:] = beta * e[:, r - 1: p] + alpha * e[:, r:]
+            alpha, beta = _pair(b - a, s_hi[:, ii - r] - b, s_hi[:, ii - r] - a)
+            e[:, r:] = beta[..., None] * e[:, r - 1: p] + alpha[..., None] * e[:, r:]
             out_c[:, r] = e[:, r]
     if n_span > 1:
         # interior breakpoints of multiplicity <= p: the curve is continuous there

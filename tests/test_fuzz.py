@@ -27,45 +27,21 @@ from splinecad.validation.fuzz.worker import FAILURE_KINDS, base_namespace, run_
 SLICE_SEED = 20261215
 SLICE_INPUTS = 300
 
-_ITEM_ESC = ("issue 10, escaped exceptions and accepted bad input (bad arguments must raise"
-             " SplineError)")
-_ITEM_EVAL = ("issue 10, valid curves / wrong numbers (evaluation core: Horner accuracy, NaN"
-              " above the degree and for overflowing derivatives, rational overflow, MIN_GAP"
-              " spans)")
-_ITEM_OPS = "issue 10, operations that return invalid curves (or change the geometry)"
-_ITEM_FAM = "issue 10, families (subnormal parameters, overflowing chords, NaN joins)"
-_ITEM_SIZE = "issue 10, size / scales computed without overflow or underflow"
-_ITEM_KNOTS = "issue 10, knot helpers accept domains too narrow for their knots"
-_ITEM_HASH = "issue 10, == and hash disagree on -0.0 and 0.0"
-_ITEM_CONT = "issue 10, continuity_at at extreme scales (size overflow, NaN jumps)"
+_ITEM_ELEV = ("issue 10, elevate_degree of rational curves whose weights span more than the"
+              " float blossom resolves, beyond the exact fallback's EXACT_WORK_LIMIT (refused"
+              " with WeightsError / NonFiniteError)")
+_ITEM_CONT = ("issue 10, continuity_at on rational curves with tiny weights (1e-235): the knot"
+              " removal test in homogeneous form calls a real gap removable")
+_ITEM_BASIS = ("issue 10, basis_function_derivatives (A2.3) at high orders: up to 2^k of the"
+               " differenced-points bound (order 8 at knots 1.7e43: 141x)")
 _ITEM_STEP = "issue 9, STEP reading (mutated text crashes OCCT, short domains lost)"
-_ITEM_RACE = "issue 10, thread race (first evaluation from several threads: KeyError 'bpidx')"
 
-#: (kind, function prefix, signature prefix, the open item it waits for)
+#: (kind, function prefix, signature prefix, the open item it waits for): what the
+#: held-out runs (seeds 73331 and 61843) still find after the issue-10 fixes
 KNOWN_OPEN: list[tuple[str, str, str, str]] = [
-    ("escaped-exception", "", "builtins.", _ITEM_ESC),
-    ("escaped-exception", "interpolate_cubic", "numpy.linalg.LinAlgError", _ITEM_FAM),
-    ("escaped-exception", "BSplineCurve.__call__ (threads)", "", _ITEM_RACE),
-    ("accepted-bad-input", "", "", _ITEM_ESC),
-    ("wrong-result", "BSplineCurve.__hash__", "", _ITEM_HASH),
-    ("wrong-result", "BSplineCurve.size", "", _ITEM_SIZE),
-    ("nonfinite", "BSplineCurve.size", "", _ITEM_SIZE),
-    ("wrong-result", "BSplineCurve.derivatives", "", _ITEM_EVAL),
-    ("wrong-result", "BSplineCurve.__call__", "", _ITEM_EVAL),
-    ("nonfinite", "BSplineCurve.derivatives", "", _ITEM_EVAL),
-    ("nonfinite", "BSplineCurve.__call__", "", _ITEM_EVAL),
-    ("nonfinite", "basis.", "", _ITEM_EVAL),
-    ("wrong-result", "BezierCurve.", "", _ITEM_EVAL),
-    ("nonfinite", "BezierCurve.", "", _ITEM_OPS),
-    *[(kind, f"BSplineCurve.{op}", "", _ITEM_OPS)
-      for kind in ("wrong-result", "nonfinite")
-      for op in ("split", "refine", "insert_knot", "clamped", "bezier_segments", "reversed",
-                 "derivative_curve", "elevate_degree", "transformed")],
-    ("hang", "BSplineCurve.elevate_degree", "", _ITEM_OPS),
-    *[(kind, fn, "", _ITEM_FAM) for kind in ("wrong-result", "nonfinite")
-      for fn in ("hermite_spline", "interpolate_cubic", "cardinal_spline", "bezier.join")],
-    ("wrong-result", "knots.", "", _ITEM_KNOTS),
+    ("wrong-result", "BSplineCurve.elevate_degree", "refuses a valid input", _ITEM_ELEV),
     ("wrong-result", "continuity_at", "", _ITEM_CONT),
+    ("wrong-result", "basis.basis_function_derivatives", "", _ITEM_BASIS),
     ("wrong-result", "step.", "", _ITEM_STEP),
     ("crash", "step.read_step", "", _ITEM_STEP),
 ]
