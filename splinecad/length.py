@@ -33,7 +33,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._inputs import as_count, as_float_array, fmt
-from ._scale import rescaled, vector_norm
+from ._newton import newton_step
+from ._scale import rescaled
+from ._span_forms import SpanForms, span_forms
 from .errors import DomainError, SplineError
 
 if TYPE_CHECKING:
@@ -42,6 +44,7 @@ if TYPE_CHECKING:
 __all__ = ["curve_length", "parameter_at_length", "equal_length_parameters"]
 
 FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.intp]
 
 #: Gauss-Legendre nodes and weights on [0, 1].
 _GL_N = 16
@@ -58,45 +61,45 @@ _MAX_INTERVALS = 200_000
 _MIN_SAMPLES = 8
 
 
-def _speed(curve: BSplineCurve, u: FloatArray) -> FloatArray:
-    d = curve.derivatives(u, 1)
-    return np.asarray(vector_norm(d[..., 1, :], axis=-1), dtype=np.float64)
+Partition = tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray]
 
 
-def _gauss(curve: BSplineCurve, lo: FloatArray, hi: FloatArray) -> FloatArray:
-    """16-point Gauss-Legendre estimates of the length over each [lo, hi]."""
-    return _gauss_max(curve, lo, hi)[0]
+def _speed(forms: SpanForms, span: IntArray, s: FloatArray) -> FloatArray:
+    """``|dC/ds|`` at local parameters ``s`` (N, m) of the spans ``span`` (N,)."""
+    return forms.speeds(span, s)
 
 
-def _gauss_max(curve: BSplineCurve, lo: FloatArray,
+def _gauss(forms: SpanForms, span: IntArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
+    """16-point Gauss-Legendre estimates of the length over each local [lo, hi]."""
+    return _gauss_max(forms, span, lo, hi)[0]
+
+
+def _gauss_max(forms: SpanForms, span: IntArray, lo: FloatArray,
                hi: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Gauss-Legendre estimates over each [lo, hi] and the largest speed at its nodes."""
+    """Gauss-Legendre estimates over each local [lo, hi] and the largest speed at its nodes."""
     if lo.size == 0:
         return np.zeros(0), np.zeros(0)
     h = hi - lo
     u = lo[:, None] + h[:, None] * _GL_X[None, :]
-    v = _speed(curve, u)
+    v = _speed(forms, span, u)
     return np.asarray((v @ _GL_W) * h, dtype=np.float64), v.max(axis=1)
 
 
-def _speed_minima(curve: BSplineCurve, breaks: FloatArray) -> FloatArray:
-    """Parameters strictly inside the spans where the speed has a local minimum."""
-    m = max(_MIN_SAMPLES, 2 * curve.degree + 2)
-    s = np.linspace(0.0, 1.0, m + 1)[1:-1]
-    lo, hi = breaks[:-1], breaks[1:]
-    u = lo[:, None] + (hi - lo)[:, None] * s[None, :]
-    # the span ends with the limits from inside the span
-    ends_r = curve.derivatives(lo, 2)
-    ends_l = curve.derivatives(hi, 2, side="left")
-    mid = curve.derivatives(u, 2)
-    g_mid = np.einsum("...i,...i->...", mid[..., 1, :], mid[..., 2, :])
-    g0 = np.einsum("...i,...i->...", ends_r[..., 1, :], ends_r[..., 2, :])
-    g1 = np.einsum("...i,...i->...", ends_l[..., 1, :], ends_l[..., 2, :])
-    g = np.hstack([g0[:, None], g_mid, g1[:, None]])
-    uu = np.hstack([lo[:, None], u, hi[:, None]])
+def _dot12(forms: SpanForms, span: IntArray, s: FloatArray) -> FloatArray:
+    """``C' . C''`` (local parameter) at ``s`` (N, m) of the spans ``span``."""
+    d = forms.derivatives(span, s, 2)
+    return np.asarray(np.einsum("...i,...i->...", d[..., 1, :], d[..., 2, :]))
+
+
+def _speed_minima(forms: SpanForms) -> tuple[IntArray, FloatArray]:
+    """(span, local parameter) strictly inside the spans where the speed has a local minimum."""
+    m = max(_MIN_SAMPLES, 2 * forms.degree + 2)
+    uu = np.broadcast_to(np.linspace(0.0, 1.0, m + 1), (forms.n, m + 1))
+    spans = np.arange(forms.n)
+    g = _dot12(forms, spans, uu)
     sign_change = (g[:, :-1] < 0) & (g[:, 1:] >= 0)
     if not sign_change.any():
-        return np.zeros(0)
+        return np.zeros(0, dtype=np.intp), np.zeros(0)
     i, j = np.nonzero(sign_change)
     a = uu[i, j].copy()
     b = uu[i, j + 1].copy()
@@ -104,40 +107,40 @@ def _speed_minima(curve: BSplineCurve, breaks: FloatArray) -> FloatArray:
         c = 0.5 * (a + b)
         if not ((c > a) & (c < b)).any():
             break
-        d = curve.derivatives(c, 2)
-        gc = np.einsum("...i,...i->...", d[..., 1, :], d[..., 2, :])
-        neg = gc < 0
+        neg = _dot12(forms, i, c[:, None])[:, 0] < 0
         a = np.where(neg, c, a)
         b = np.where(neg, b, c)
     root = 0.5 * (a + b)
-    # keep roots strictly inside their span
-    inside = (root > lo[i]) & (root < hi[i])
-    return np.asarray(root[inside], dtype=np.float64)
+    inside = (root > 0.0) & (root < 1.0)  # strictly inside the span
+    return i[inside], np.asarray(root[inside], dtype=np.float64)
 
 
-def _partition(curve: BSplineCurve) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """The cached adaptive partition: interval starts, ends, lengths and running sums."""
+def _partition(curve: BSplineCurve) -> Partition:
+    """The cached adaptive partition: span, local starts and ends, lengths, running sums.
+
+    Sorted by span and then by start; the running sums have one more entry.
+    """
     cache = curve._cache
     got = cache.get("arclength")
     if got is not None:
         return got  # type: ignore[no-any-return]
+    forms = span_forms(curve)
     a, b = curve.domain
-    data = curve._eval_data()
-    breaks = np.array(data["bp"], dtype=np.float64)
-    extra = _speed_minima(curve, breaks)
-    if extra.size:
-        breaks = np.unique(np.concatenate([breaks, extra]))
-    lo, hi = breaks[:-1], breaks[1:]
-    whole = _gauss(curve, lo, hi)
+    ms, mu = _speed_minima(forms)
+    sp = np.concatenate([np.arange(forms.n), ms])
+    st = np.concatenate([np.zeros(forms.n), mu])
+    order = np.lexsort((st, sp))
+    sp, lo = sp[order], st[order]
+    last = np.r_[sp[1:] != sp[:-1], True]
+    hi = np.where(last, 1.0, np.r_[lo[1:], 1.0])
+    whole = _gauss(forms, sp, lo, hi)
     total = float(whole.sum())
     width = b - a
     # the rounding floor of the speed: derivatives carry errors of a few ulps of the
-    # control points' magnitude over the span width (large when the curve is far from
-    # the origin compared with its size), so no interval is refined below that
+    # control points' magnitude (large when the curve is far from the origin compared
+    # with its size), so no interval is refined below that
     pmax = float(np.abs(curve.control_points).max())
-    span = np.diff(np.array(data["bp"], dtype=np.float64))
-    span_of = np.searchsorted(np.array(data["bp"]), 0.5 * (lo + hi), side="right") - 1
-    span_h = span[np.clip(span_of, 0, span.size - 1)]
+    done_sp: list[IntArray] = []
     done_lo: list[FloatArray] = []
     done_hi: list[FloatArray] = []
     done_v: list[FloatArray] = []
@@ -145,35 +148,44 @@ def _partition(curve: BSplineCurve) -> tuple[FloatArray, FloatArray, FloatArray,
     eps = float(np.finfo(float).eps)
     while lo.size:
         mid = 0.5 * (lo + hi)
-        left, vl = _gauss_max(curve, lo, mid)
-        right, vr = _gauss_max(curve, mid, hi)
+        left, vl = _gauss_max(forms, sp, lo, mid)
+        right, vr = _gauss_max(forms, sp, mid, hi)
         err = np.abs(whole - (left + right))
         h = hi - lo
         with np.errstate(over="ignore", invalid="ignore"):
-            floor = 64 * eps * h * (np.maximum(vl, vr) + curve.degree * pmax / span_h)
-        tol = np.maximum(_RTOL * max(total, 0.0) * h / width, np.nan_to_num(floor))
+            floor = 64 * eps * h * (np.maximum(vl, vr) + curve.degree * pmax)
+        share = h * forms.h[sp] / width
+        tol = np.maximum(_RTOL * max(total, 0.0) * share, np.nan_to_num(floor))
         ok = (err <= tol) | (depth >= _MAX_DEPTH) | ~((mid > lo) & (mid < hi))
         if lo.size > _MAX_INTERVALS:
             ok[:] = True
         if ok.any():
+            done_sp += [sp[ok], sp[ok]]
             done_lo += [lo[ok], mid[ok]]
             done_hi += [mid[ok], hi[ok]]
             done_v += [left[ok], right[ok]]
         keep = ~ok
+        sp = np.concatenate([sp[keep], sp[keep]])
         lo = np.concatenate([lo[keep], mid[keep]])
         hi = np.concatenate([mid[keep], hi[keep]])
         whole = np.concatenate([left[keep], right[keep]])
-        span_h = np.concatenate([span_h[keep], span_h[keep]])
         depth += 1
     los = np.concatenate(done_lo)
-    order = np.argsort(los, kind="stable")
-    los = los[order]
-    his = np.concatenate(done_hi)[order]
-    vals = np.concatenate(done_v)[order]
-    cum = _compensated_cumsum(vals)
-    out = (los, his, vals, cum)
+    sps = np.concatenate(done_sp)
+    order = np.lexsort((los, sps))
+    out = (sps[order], los[order], np.concatenate(done_hi)[order],
+           np.concatenate(done_v)[order], _compensated_cumsum(np.concatenate(done_v)[order]))
     cache["arclength"] = out
     return out
+
+
+def _check_parameters(curve: BSplineCurve, t: ArrayLike, name: str) -> FloatArray:
+    u = as_float_array(t, name)
+    a, b = curve.domain
+    if u.size and (u.min() < a or u.max() > b):
+        bad = u.min() if u.min() < a else u.max()
+        raise DomainError(f"{name} = {fmt(bad)} lies outside the domain [{fmt(a)}, {fmt(b)}]")
+    return u
 
 
 def _compensated_cumsum(values: FloatArray) -> FloatArray:
@@ -193,21 +205,28 @@ def _compensated_cumsum(values: FloatArray) -> FloatArray:
     return out
 
 
-def _check_parameters(curve: BSplineCurve, t: ArrayLike, name: str) -> FloatArray:
-    u = as_float_array(t, name)
-    a, b = curve.domain
-    if u.size and (u.min() < a or u.max() > b):
-        bad = u.min() if u.min() < a else u.max()
-        raise DomainError(f"{name} = {fmt(bad)} lies outside the domain [{fmt(a)}, {fmt(b)}]")
-    return u
+def _locate(forms: SpanForms, part: Partition,
+            u: FloatArray) -> tuple[IntArray, FloatArray, IntArray]:
+    """Per global parameter: its span, its local parameter there and its interval.
 
-
-def _from_start(curve: BSplineCurve, u: FloatArray) -> tuple[FloatArray, NDArray[np.intp]]:
-    """Per parameter: the index of its interval and the length from that interval's start."""
-    los, his, _, _ = _partition(curve)
-    i = np.clip(np.searchsorted(los, u, side="right") - 1, 0, los.size - 1)
-    part = _gauss(curve, los[i], u)
-    return part, i
+    A knot between two spans belongs to the right one (the domain's end to the last).
+    """
+    sps, los = part[0], part[1]
+    i = np.clip(np.searchsorted(forms.bp, u, side="right") - 1, 0, forms.n - 1)
+    s = np.clip((u - forms.bp[i]) / forms.h[i], 0.0, 1.0)
+    first = np.searchsorted(sps, np.arange(forms.n + 1), side="left")
+    # the last interval of span i starting at or before s: a vectorized bisection
+    j = first[i]
+    k = first[i + 1]
+    while True:
+        wide = k - j > 1
+        if not wide.any():
+            break
+        m = (j + k) // 2
+        below = wide & (los[np.minimum(m, los.size - 1)] <= s)
+        j = np.where(below, m, j)
+        k = np.where(wide & ~below, m, k)
+    return i, s, j
 
 
 def curve_length(curve: BSplineCurve, t0: ArrayLike | None = None,
@@ -258,17 +277,19 @@ def curve_length(curve: BSplineCurve, t0: ArrayLike | None = None,
     shape = u0.shape
     f0 = np.ascontiguousarray(u0.ravel())
     f1 = np.ascontiguousarray(u1.ravel())
-    los, his, vals, cum = _partition(curve)
-    i0 = np.clip(np.searchsorted(los, f0, side="right") - 1, 0, los.size - 1)
-    i1 = np.clip(np.searchsorted(los, f1, side="right") - 1, 0, los.size - 1)
+    forms = span_forms(curve)
+    part = _partition(curve)
+    sps, los, his, vals, cum = part
+    k0, s0, i0 = _locate(forms, part, f0)
+    k1, s1, i1 = _locate(forms, part, f1)
     same = i0 == i1
     out = np.empty(f0.size)
-    out[same] = _gauss(curve, f0[same], f1[same])
+    out[same] = _gauss(forms, k0[same], s0[same], s1[same])
     diff = ~same
     if diff.any():
         j0, j1 = i0[diff], i1[diff]
-        head = _gauss(curve, f0[diff], his[j0])
-        tail = _gauss(curve, los[j1], f1[diff])
+        head = _gauss(forms, k0[diff], s0[diff], his[j0])
+        tail = _gauss(forms, k1[diff], los[j1], s1[diff])
         out[diff] = head + (cum[j1] - cum[j0 + 1]) + tail
     out = np.maximum(out, 0.0)
     if not shape:
@@ -315,7 +336,8 @@ def parameter_at_length(curve: BSplineCurve, s: ArrayLike) -> Any:
             raise DomainError(
                 f"s = {fmt(bad)} lies outside [0, {fmt(total)}] (the curve's length)"
             ) from None
-    los, his, vals, cum = _partition(curve)
+    forms = span_forms(curve)
+    sps, los, his, vals, cum = _partition(curve)
     total = float(cum[-1])
     sv = as_float_array(s, "s")
     shape = sv.shape
@@ -330,12 +352,13 @@ def parameter_at_length(curve: BSplineCurve, s: ArrayLike) -> Any:
     a, b = curve.domain
     # the interval holding s: the first whose running sum reaches s
     i = np.clip(np.searchsorted(cum[1:], flat, side="left"), 0, los.size - 1)
+    span = sps[i]
     r = np.clip(flat - cum[i], 0.0, vals[i])
     lo_b = los[i].copy()
     hi_b = his[i].copy()
     with np.errstate(divide="ignore", invalid="ignore"):
         frac = np.where(vals[i] > 0, r / vals[i], 0.0)
-    t = lo_b + (hi_b - lo_b) * frac
+    x = lo_b + (hi_b - lo_b) * frac  # the local parameter
     start = los[i]
     goal = 4 * np.finfo(float).eps * np.maximum(total, np.finfo(float).tiny)
     active = np.ones(flat.size, dtype=bool)
@@ -343,20 +366,15 @@ def parameter_at_length(curve: BSplineCurve, s: ArrayLike) -> Any:
         if not active.any():
             break
         idx = np.flatnonzero(active)
-        ti = t[idx]
-        f = _gauss(curve, start[idx], ti) - r[idx]
-        v = _speed(curve, ti)
-        low = f < 0
-        lo_b[idx] = np.where(low, ti, lo_b[idx])
-        hi_b[idx] = np.where(low, hi_b[idx], ti)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            step = ti - f / v
-        bis = 0.5 * (lo_b[idx] + hi_b[idx])
-        bad = ~np.isfinite(step) | (step < lo_b[idx]) | (step > hi_b[idx])
-        new = np.where(bad, bis, step)
+        xi = x[idx]
+        f = _gauss(forms, span[idx], start[idx], xi) - r[idx]
+        v = _speed(forms, span[idx], xi[:, None])[:, 0]
+        new, bis, _ = newton_step(xi, f, v, lo_b, hi_b, idx)
         conv = (np.abs(f) <= goal) | ~((bis > lo_b[idx]) & (bis < hi_b[idx]))
-        t[idx] = np.where(conv, ti, new)
+        x[idx] = np.where(conv, xi, new)
         active[idx[conv]] = False
+    t = np.where(x >= 1.0, forms.bp[span + 1], forms.bp[span] + forms.h[span] * x)
+    t = np.clip(t, forms.bp[span], forms.bp[span + 1])
     t = np.clip(t, a, b)
     t[flat == 0.0] = a
     t[(flat == total) & (total > 0)] = b

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import math
 
+import mpmath
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 from scipy.spatial.transform import Rotation
@@ -125,9 +126,6 @@ def test_inputs_not_modified():
                   periodic=st.booleans()), st.floats(0.05, 0.95))
 @settings(deadline=None)
 def test_length_is_additive_over_a_split(c: BSplineCurve, frac: float):
-    # spans narrower than ~2e-7 of their parameters' magnitude: a known defect (see
-    # test_length_of_a_narrow_rational_span below), not what this property measures
-    assume(_narrowest_span_resolution(c) < 1e-9)
     a, b = c.domain
     u = a + frac * (b - a)
     total = c.length()
@@ -138,17 +136,6 @@ def test_length_is_additive_over_a_split(c: BSplineCurve, frac: float):
         assert abs(left.length() + right.length() - total) <= tol
 
 
-def _narrowest_span_resolution(c: BSplineCurve) -> float:
-    """ulp of the parameters over the narrowest span: the Gauss nodes' relative rounding."""
-    k = np.unique(np.asarray(c.knots))
-    h = np.diff(k)
-    return float(np.spacing(np.abs(k).max()) / h.min()) if h.size else 0.0
-
-
-@pytest.mark.xfail(strict=True, reason="known defect: length() integrates in the curve's "
-                   "parameter, whose rounding (ulp(t) / span width) limits the accuracy on "
-                   "spans of width 3e-9 at t = 2.9 to ~3e-7 relative; needs per-span local "
-                   "parameters (Bezier form)")
 def test_length_of_a_narrow_rational_span() -> None:
     # a degree-1 rational curve is a polyline whatever its weights: the exact length
     # is the sum of its legs (found by Hypothesis; two spans are 3e-9 wide)
@@ -160,8 +147,22 @@ def test_length_of_a_narrow_rational_span() -> None:
     w = [0.368385071263608, 1.4041165957399449, 0.2, 3.544187458228221, 1.1331902576394277,
          1.2397543583933357]
     c = BSplineCurve(P, k, 1, weights=w)
-    exact = float(np.linalg.norm(np.diff(np.asarray(P), axis=0), axis=1).sum())
-    assert c.length() == pytest.approx(exact, rel=1e-12)
+    legs = [mpmath.sqrt(sum((mpmath.mpf(x) - mpmath.mpf(y)) ** 2 for x, y in zip(p, q)))
+            for p, q in zip(P[:-1], P[1:])]
+    exact = sum(legs)
+    # each span integrated in its own parameter: the 3e-9-wide spans lose nothing
+    # (in the curve's parameter, rounded to ulp(2.9), the error was 1.9e-8)
+    assert abs(c.length() - exact) <= 1e-14 * exact
+    # span i is leg i (degree 1), two of them 3e-9 wide; and the parameter at a
+    # length inside the narrow span at t = 2.9 gives that length back
+    bp = np.unique(k)
+    spans = c.length(bp[:-1], bp[1:])
+    assert all(abs(x - leg) <= 1e-14 * exact for x, leg in zip(spans, legs))
+    s = float(c.length(bp[0], bp[-2]) + legs[-1] / 3)
+    t = c.parameter_at_length(s)
+    assert bp[-2] < t < bp[-1]
+    speed = float(np.linalg.norm(c.derivatives(t, 1)[1]))
+    assert abs(c.length(bp[0], t) - s) <= 1e-14 * exact + 4 * np.spacing(t) * speed
 
 
 @given(sst.curves(degree=st.integers(1, 5), dim=3, rational=st.booleans(),

@@ -1,0 +1,205 @@
+"""Every span of a curve as a Bezier curve in its own parameter ``s`` in [0, 1] (private).
+
+Arc length (:mod:`splinecad.length`) integrates each span in its local
+parameter, not in the curve's: a Gauss node ``t_s + h x`` rounded to a float
+moves by up to ``ulp(t) / h`` of the span, which is 1.5e-7 of a span 3e-9 wide
+at ``t = 2.9`` -- and the length with it.  A node ``s`` in [0, 1] is rounded
+to ``1e-16`` of the span whatever its width or position.
+
+The forms are built once per curve, the same way the Bernstein point
+evaluation of :mod:`splinecad._bernstein` builds them: per span, the
+homogeneous control points ``((P - P_o) w, w)`` (``P_o`` the span's first
+control point, weights divided by the span's largest) and their Bezier points
+as blossom values ``f(t_s^(p-k), t_{s+1}^k)`` by de Boor's algorithm, in which
+every step is a convex combination (each argument lies in the span).  The
+derivatives in ``s`` are Bernstein combinations of the Bezier points' forward
+differences; for a rational curve the quotient rule gives those of ``C = A / w``.
+A derivative in ``s`` is ``h^k`` times the one in ``t``; a length is the same
+in either.
+
+Examples
+--------
+>>> import numpy as np
+>>> from splinecad import BSplineCurve
+>>> c = BSplineCurve([[0.0, 0.0], [1.0, 2.0], [3.0, 2.0]], [0, 0, 0, 2, 2, 2], 2)
+>>> f = span_forms(c)
+>>> f.derivatives(np.array([0]), np.array([[0.5]]), 1)[0, 0, 1].tolist()   # 2 C'(1)
+[3.0, 2.0]
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numba as nb
+import numpy as np
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from .bspline import BSplineCurve
+
+__all__ = ["SpanForms", "span_forms", "bernstein"]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.intp]
+
+
+def bernstein(q: int, s: FloatArray) -> FloatArray:
+    """The degree-``q`` Bernstein polynomials at ``s``: shape ``s.shape + (q + 1,)``."""
+    t = 1.0 - s
+    out = np.ones(s.shape + (1,))
+    for _ in range(q):
+        nxt = np.zeros(s.shape + (out.shape[-1] + 1,))
+        nxt[..., :-1] = out * t[..., None]
+        nxt[..., 1:] += out * s[..., None]
+        out = nxt
+    return out
+
+
+@dataclass(frozen=True)
+class SpanForms:
+    """The Bezier form of each non-empty span (see the module docstring)."""
+
+    bp: FloatArray  #: (n + 1,) the distinct knots of the domain
+    h: FloatArray  #: (n,) span widths
+    diffs: tuple[FloatArray, ...]  #: diffs[j]: (n, p + 1 - j, D) p!/(p-j)! j-th differences
+    degree: int
+    dim: int
+    rational: bool
+    stacked: FloatArray  #: the diffs stacked (see :attr:`table`)
+
+    @property
+    def n(self) -> int:
+        return int(self.h.size)
+
+    def derivatives(self, span: IntArray, s: FloatArray, n: int) -> FloatArray:
+        """Derivatives 0..n in the local parameter (the 0-th relative to the span's origin).
+
+        ``span`` has shape (N,), ``s`` shape (N, m); the result (N, m, n + 1, dim).
+        """
+        ss = np.ascontiguousarray(s, dtype=np.float64)
+        sp = np.ascontiguousarray(np.broadcast_to(np.asarray(span)[:, None], ss.shape),
+                                  dtype=np.int64)
+        out = np.empty((ss.size, n + 1, self.dim))
+        _derivatives(self.table, self.degree, self.dim, self.rational, sp.reshape(-1),
+                     ss.reshape(-1), n, out)
+        return out.reshape(ss.shape + (n + 1, self.dim))
+
+    def speeds(self, span: IntArray, s: FloatArray) -> FloatArray:
+        """``|dC/ds|`` at ``s`` (N, m) of the spans ``span`` (N,), without over- or underflow."""
+        d = self.derivatives(span, s, 1)
+        out = np.empty(s.shape)
+        _norms(d.reshape(-1, 2, self.dim), out.reshape(-1))
+        return out
+
+    @property
+    def table(self) -> FloatArray:
+        """diffs stacked: (p + 1, n, p + 1, D), entry [j, i, k] zero for k > p - j."""
+        return self.stacked
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _norms(d, out):  # pragma: no cover (numba)
+    for j in range(d.shape[0]):
+        m = 0.0
+        for c in range(d.shape[2]):
+            m = max(m, abs(d[j, 1, c]))
+        if m == 0.0 or not m < np.inf:
+            out[j] = m
+            continue
+        acc = 0.0
+        for c in range(d.shape[2]):
+            v = d[j, 1, c] / m
+            acc += v * v
+        out[j] = np.sqrt(acc) * m
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _derivatives(table, p, dim, rational, span, s, n, out):  # pragma: no cover (numba)
+    D = table.shape[3]
+    B = np.empty(p + 1)
+    hom = np.zeros((n + 1, D))
+    for j in range(s.shape[0]):
+        x = s[j]
+        y = 1.0 - x
+        i = span[j]
+        for k in range(n + 1):
+            for c in range(D):
+                hom[k, c] = 0.0
+        # Bernstein polynomials of degree q = 0..p, each applied once to order p - q
+        B[0] = 1.0
+        for q in range(0, p + 1):
+            if q > 0:
+                saved = 0.0
+                for r in range(q):
+                    v = B[r]
+                    B[r] = saved + y * v
+                    saved = x * v
+                B[q] = saved
+            k = p - q
+            if k <= n:
+                for r in range(q + 1):
+                    for c in range(D):
+                        hom[k, c] += B[r] * table[k, i, r, c]
+        if not rational:
+            for k in range(n + 1):
+                for c in range(dim):
+                    out[j, k, c] = hom[k, c]
+            continue
+        w = hom[0, dim]
+        for k in range(n + 1):
+            for c in range(dim):
+                acc = hom[k, c]
+                binom = 1.0
+                for q in range(1, k + 1):
+                    binom = binom * (k - q + 1) / q
+                    acc -= binom * hom[q, dim] * out[j, k - q, c]
+                out[j, k, c] = acc / w
+
+
+def span_forms(curve: BSplineCurve) -> SpanForms:
+    """The cached :class:`SpanForms` of ``curve``."""
+    cache = curve._cache
+    got = cache.get("span_forms")
+    if got is not None:
+        return got  # type: ignore[no-any-return]
+    p = curve.degree
+    T = np.asarray(curve.knots, dtype=np.float64)
+    dom = T[p: curve.n_control + 1]
+    starts = np.flatnonzero(np.diff(dom) > 0)  # the non-empty spans (as _eval_data's)
+    bp = np.concatenate([dom[starts], dom[-1:]])
+    sidx = starts + p
+    P = np.asarray(curve.control_points, dtype=np.float64)
+    idx = sidx[:, None] - p + np.arange(p + 1)[None, :]
+    loc = P[idx] - P[sidx - p][:, None, :]
+    rational = curve.weights is not None
+    if rational:
+        w = np.asarray(curve.weights, dtype=np.float64)[idx]
+        w = w / w.max(axis=1, keepdims=True)
+        loc = np.concatenate([loc * w[..., None], w[..., None]], axis=-1)
+    a = T[sidx]
+    b = T[sidx + 1]
+    # d[k] runs de Boor's algorithm with the first k arguments b and the others a
+    d = np.broadcast_to(loc, (p + 1,) + loc.shape).copy()
+    ks = np.arange(p + 1)[:, None]
+    for lev in range(1, p + 1):
+        x = np.where(lev <= ks, b[None, :], a[None, :])  # (p + 1, n)
+        for r in range(p, lev - 1, -1):
+            t0 = T[sidx - p + r]
+            t1 = T[sidx + r + 1 - lev]
+            den = t1 - t0
+            al = ((x - t0) / den)[..., None]
+            be = ((t1 - x) / den)[..., None]
+            d[:, :, r] = be * d[:, :, r - 1] + al * d[:, :, r]
+    bez = np.ascontiguousarray(np.moveaxis(d[:, :, p], 0, 1))  # (n, p + 1, D)
+    diffs = [bez]
+    for j in range(1, p + 1):
+        prev = diffs[-1]
+        diffs.append((p - j + 1) * (prev[:, 1:] - prev[:, :-1]))
+    stacked = np.zeros((p + 1,) + bez.shape)
+    for j, dj in enumerate(diffs):
+        stacked[j, :, : p + 1 - j] = dj
+    out = SpanForms(bp, np.diff(bp), tuple(diffs), p, curve.dim, rational, stacked)
+    cache["span_forms"] = out
+    return out
