@@ -199,11 +199,19 @@ class CurveEditing:
         splinecad.errors.DegreeError
             For a degree-1 curve (degree 0 is not a B-spline curve here).
         splinecad.errors.DomainError
-            For a closed curve: reduce ``curve.clamped()`` (opened at the seam).
+            For a closed curve that would keep fewer than ``degree`` distinct
+            control points (refine it first).
 
         Notes
         -----
         Open unclamped curves are clamped first (the result is clamped).
+        A closed curve stays closed, with the same seam and domain: its
+        Bezier pieces are reduced as those of ``curve.clamped()`` (opened at
+        the seam), the result is closed again and its seam knot, like every
+        other knot, keeps one copy less (``C^(p - m)`` at a seam of
+        multiplicity m), but at least one: a simple seam knot stays (the
+        seam fixes the domain; the curve is ``C^(p - 2)`` there).  The seam's
+        removal error is added to the bound.
         Rational curves are reduced in homogeneous form ``(w P, w)``; a result
         with a weight <= 0 raises :class:`~splinecad.errors.WeightsError`.
 
@@ -221,6 +229,12 @@ class CurveEditing:
         ... except DegreeReductionError as exc:
         ...     print(f"{exc.deviation:.3f}")
         0.671
+        >>> ring = BSplineCurve.closed([[1, 0], [0, 1], [-1, 0], [0, -1], [1, 1]], 2)
+        >>> same = ring.elevate_degree().reduce_degree()
+        >>> same.is_periodic, same.degree, same.domain == ring.domain
+        (True, 2, True)
+        >>> bool(np.allclose(same.periodic_control_points, ring.periodic_control_points))
+        True
         """
         from ._reduce import reduce_degree
 

@@ -210,27 +210,103 @@ def reduce_degree(curve: BSplineCurve, tol: float | None) -> BSplineCurve:
             " not represent"
         )
     if curve.is_periodic:
-        raise DomainError(
-            "reduce_degree works on open curves: a closed curve's seam would lose one order"
-            " of continuity; reduce curve.clamped() (opened at the seam) instead"
-        )
+        return _reduce_closed(curve, t)
     base = curve if curve.is_clamped else curve.clamped()
     res = reduction(base)
     if not res.bound <= t:
         j = int(np.argmax(res.span_bounds))
-        raise DegreeReductionError(
-            f"reduce_degree(tol={fmt(t)}): the degree-{p} curve is not within tol of a"
-            f" degree-{p - 1} curve on its knots (each interior multiplicity one less): the"
-            f" error bound reaches {res.bound:.3e} of its size on the span"
-            f" [{fmt(res.breaks[j])}, {fmt(res.breaks[j + 1])}]; pass a larger tol, or"
-            " refine() the curve at its interior knots first to reduce it piece by piece",
-            deviation=res.bound, tol=t)
+        raise _too_far(p, t, res.bound, f"on the span [{fmt(res.breaks[j])},"
+                                        f" {fmt(res.breaks[j + 1])}]")
+    _check_weights(base, res.hom)
+    return _checked(base._from_hom(res.hom, res.knots, p - 1), "reduce_degree")
+
+
+def _too_far(p: int, t: float, bound: float, where: str) -> DegreeReductionError:
+    return DegreeReductionError(
+        f"reduce_degree(tol={fmt(t)}): the degree-{p} curve is not within tol of a"
+        f" degree-{p - 1} curve on its knots (each interior multiplicity one less): the"
+        f" error bound reaches {bound:.3e} of its size {where}; pass a larger tol, or"
+        " refine() the curve at its interior knots first to reduce it piece by piece",
+        deviation=bound, tol=t)
+
+
+def _check_weights(base: BSplineCurve, hom: FloatArray) -> None:
     if base.weights is not None:
-        w = res.hom[:, -1]
+        w = hom[:, -1]
         if not (w > 0).all():
             i = int(np.argmax(~(w > 0)))
             raise WeightsError(
                 f"reduce_degree would give weights[{i}] = {fmt(w[i])} <= 0 (the homogeneous"
                 " reduction of this rational curve leaves the positive weights)"
             )
-    return _checked(base._from_hom(res.hom, res.knots, p - 1), "reduce_degree")
+
+
+def closed_reduction(curve: BSplineCurve) -> tuple[BSplineCurve, float, float, float]:
+    """A closed curve of degree p >= 2 reduced by one: (curve, bound, pieces' bound, seam's).
+
+    The curve opened at its seam (:meth:`~splinecad.BSplineCurve.clamped`) is
+    reduced as an open curve (its Bezier pieces are the closed curve's), the
+    result closed again with the seam at multiplicity ``p - 1`` (C0: its two
+    end points are one control point, their midpoint), and the seam removed
+    once more than elevation adds, down to its multiplicity less one (Tiller's
+    A5.8 on the closed curve, :func:`splinecad._removal.removal`), but never
+    below one copy: the seam fixes the domain, so a simple seam knot stays.  The bound
+    is the open reduction's plus the seam removals' deviations (the triangle
+    inequality), relative to the size, as for an open curve.
+    """
+    from ._removal import _rebuild, removal
+
+    p = curve.degree
+    q = p - 1
+    tau = curve.periodic_knots
+    assert tau is not None
+    a, b = float(tau[0]), float(tau[-1])
+    m0 = int(np.count_nonzero(tau == tau[0]))  # the seam's multiplicity
+    base = curve.clamped()  # opened at the seam: the same Bezier pieces
+    res = reduction(base)
+    _check_weights(base, res.hom)
+    hom = np.array(res.hom)
+    n = hom.shape[0] - 1  # the first and last control points become one
+    # the seam keeps one copy less, but at least one: a closed curve's seam is a knot
+    # (it fixes the domain), so a simple seam stays simple (one order less smooth there)
+    times = q - max(m0 - 1, 1)
+    if n - times < q + 1:
+        raise DomainError(
+            f"reduce_degree of this closed curve would leave {n - times} distinct control"
+            f" points for"
+            f" degree {q}, which needs at least {q + 1} (each knot loses one copy, a simple"
+            " knot disappears): refine() the curve at its knots first, or reduce"
+            " curve.clamped()"
+        )
+    seam = 0.5 * (hom[0] + hom[-1])
+    cyc = np.roll(np.vstack([seam, hom[1:-1]]), q - 1, axis=0)  # the seam point is index q - 1
+    inner = res.knots[q + 1: res.knots.size - q - 1]
+    tau_c = np.concatenate([np.full(q, a), inner, np.full(q, b)])
+    closed = base._closed_from_hom(cyc, tau_c, q)
+    seam_dev = 0.0
+    if times > 0:
+        rem = removal(closed, a, times, math.inf)
+        if rem.removed < times:
+            raise DomainError(
+                f"reduce_degree: the closed curve's seam cannot be brought back from"
+                f" multiplicity {q} to {q - times} (removed {rem.removed} of {times} times)"
+            )
+        seam_dev = float(sum(rem.deviations))
+        closed = _rebuild(closed, a, rem, times)
+    # the two ends were one point rounded twice: half their mismatch moves each
+    red = base._from_hom(hom, res.knots, q)
+    ends = _centred(red, np.array([0, hom.shape[0] - 1]))
+    gap = _measure(red)(0.5 * (ends[1] - ends[0]))
+    return closed, res.bound + seam_dev + gap, res.bound, seam_dev + gap
+
+
+def _reduce_closed(curve: BSplineCurve, t: float) -> BSplineCurve:
+    from ._curve_ops import _checked
+
+    p = curve.degree
+    closed, bound, pieces, seam = closed_reduction(curve)
+    if not bound <= t:
+        where = (f"(the Bezier pieces {pieces:.3e}, the seam's continuity {seam:.3e}:"
+                 " the closed curve keeps one order of continuity less at its seam)")
+        raise _too_far(p, t, bound, where)
+    return _checked(closed, "reduce_degree")

@@ -306,9 +306,7 @@ def locate_knot(curve: BSplineCurve, u: float, name: str = "u") -> float:
         raise NonFiniteError(f"{name} must be finite, got {x!r}")
     a, b = curve.domain
     if curve.is_periodic:
-        x = a + (x - a) % (b - a) if not a <= x < b else x
-        if x >= b:
-            x = a
+        x = float(curve._wrap(np.array([x]), "right")[0])  # onto [a, b), as evaluation does
     elif not a < x < b:
         raise DomainError(
             f"{name} = {fmt(x)} is not an interior knot: only knots inside the domain"

@@ -1,4 +1,4 @@
-"""Every span of a curve as a Bezier curve in its own parameter ``s`` in [0, 1] (private).
+"""Every span of a curve in its own parameter ``s`` in [0, 1], in Bezier form (private).
 
 Arc length (:mod:`splinecad.length`) integrates each span in its local
 parameter, not in the curve's: a Gauss node ``t_s + h x`` rounded to a float
@@ -9,13 +9,18 @@ to ``1e-16`` of the span whatever its width or position.
 The forms are built once per curve, the same way the Bernstein point
 evaluation of :mod:`splinecad._bernstein` builds them: per span, the
 homogeneous control points ``((P - P_o) w, w)`` (``P_o`` the span's first
-control point, weights divided by the span's largest) and their Bezier points
-as blossom values ``f(t_s^(p-k), t_{s+1}^k)`` by de Boor's algorithm, in which
-every step is a convex combination (each argument lies in the span).  The
-derivatives in ``s`` are Bernstein combinations of the Bezier points' forward
-differences; for a rational curve the quotient rule gives those of ``C = A / w``.
-A derivative in ``s`` is ``h^k`` times the one in ``t``; a length is the same
-in either.
+control point, weights divided by the span's largest), and for derivative
+order k their k-th differenced control points (The NURBS Book A3.3 / A2.3:
+``(p - k + 1) (Q_(i+1) - Q_i) / (t_(i+p+1) - t_(i+k))``, each a difference of
+neighbours over a knot interval at least the span's width, so as accurate as
+the derivative itself however narrow the span), turned into the Bezier points
+of the k-th derivative on the span as blossom values by de Boor's algorithm,
+in which every step is a convex combination.  A derivative at a local ``s``
+is then one Bernstein combination of those points (a numba kernel: the de
+Casteljau triangle of products, each degree's polynomials applied to the
+order that has that degree), and for a rational curve the quotient rule gives
+those of ``C = A / w``.  The derivatives are the curve's own (in ``t``); only
+where they are evaluated is local.
 
 Examples
 --------
@@ -23,8 +28,8 @@ Examples
 >>> from splinecad import BSplineCurve
 >>> c = BSplineCurve([[0.0, 0.0], [1.0, 2.0], [3.0, 2.0]], [0, 0, 0, 2, 2, 2], 2)
 >>> f = span_forms(c)
->>> f.derivatives(np.array([0]), np.array([[0.5]]), 1)[0, 0, 1].tolist()   # 2 C'(1)
-[3.0, 2.0]
+>>> f.derivatives(np.array([0]), np.array([[0.5]]), 1)[0, 0, 1].tolist()   # C'(1)
+[1.5, 1.0]
 """
 
 from __future__ import annotations
@@ -39,22 +44,13 @@ from numpy.typing import NDArray
 if TYPE_CHECKING:
     from .bspline import BSplineCurve
 
-__all__ = ["SpanForms", "span_forms", "bernstein"]
+__all__ = ["SpanForms", "span_forms"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 
-
-def bernstein(q: int, s: FloatArray) -> FloatArray:
-    """The degree-``q`` Bernstein polynomials at ``s``: shape ``s.shape + (q + 1,)``."""
-    t = 1.0 - s
-    out = np.ones(s.shape + (1,))
-    for _ in range(q):
-        nxt = np.zeros(s.shape + (out.shape[-1] + 1,))
-        nxt[..., :-1] = out * t[..., None]
-        nxt[..., 1:] += out * s[..., None]
-        out = nxt
-    return out
+#: The highest derivative order tabulated (arc length needs C' and C'').
+MAX_ORDER = 2
 
 
 @dataclass(frozen=True)
@@ -63,21 +59,25 @@ class SpanForms:
 
     bp: FloatArray  #: (n + 1,) the distinct knots of the domain
     h: FloatArray  #: (n,) span widths
-    diffs: tuple[FloatArray, ...]  #: diffs[j]: (n, p + 1 - j, D) p!/(p-j)! j-th differences
     degree: int
     dim: int
     rational: bool
-    stacked: FloatArray  #: the diffs stacked (see :attr:`table`)
+    #: (K + 1, n, p + 1, D): [k, i, :p + 1 - k] the Bezier points of the k-th derivative
+    #: (homogeneous) on span i; K = min(p, :data:`MAX_ORDER`)
+    table: FloatArray
 
     @property
     def n(self) -> int:
         return int(self.h.size)
 
     def derivatives(self, span: IntArray, s: FloatArray, n: int) -> FloatArray:
-        """Derivatives 0..n in the local parameter (the 0-th relative to the span's origin).
+        """The curve's derivatives 0..n (the 0-th relative to the span's first control
+        point) at local parameters ``s`` (N, m) of the spans ``span`` (N,).
 
-        ``span`` has shape (N,), ``s`` shape (N, m); the result (N, m, n + 1, dim).
+        The result has shape (N, m, n + 1, dim); ``n <= MAX_ORDER``.
         """
+        if n > MAX_ORDER:
+            raise ValueError(f"derivatives up to order {MAX_ORDER} are tabulated, not {n}")
         ss = np.ascontiguousarray(s, dtype=np.float64)
         sp = np.ascontiguousarray(np.broadcast_to(np.asarray(span)[:, None], ss.shape),
                                   dtype=np.int64)
@@ -87,16 +87,11 @@ class SpanForms:
         return out.reshape(ss.shape + (n + 1, self.dim))
 
     def speeds(self, span: IntArray, s: FloatArray) -> FloatArray:
-        """``|dC/ds|`` at ``s`` (N, m) of the spans ``span`` (N,), without over- or underflow."""
+        """``|C'|`` at ``s`` (N, m) of the spans ``span`` (N,), without over- or underflow."""
         d = self.derivatives(span, s, 1)
         out = np.empty(s.shape)
         _norms(d.reshape(-1, 2, self.dim), out.reshape(-1))
         return out
-
-    @property
-    def table(self) -> FloatArray:
-        """diffs stacked: (p + 1, n, p + 1, D), entry [j, i, k] zero for k > p - j."""
-        return self.stacked
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
@@ -127,7 +122,7 @@ def _derivatives(table, p, dim, rational, span, s, n, out):  # pragma: no cover 
         for k in range(n + 1):
             for c in range(D):
                 hom[k, c] = 0.0
-        # Bernstein polynomials of degree q = 0..p, each applied once to order p - q
+        # Bernstein polynomials of degree q = 0..p, each applied to the order p - q
         B[0] = 1.0
         for q in range(0, p + 1):
             if q > 0:
@@ -180,26 +175,27 @@ def span_forms(curve: BSplineCurve) -> SpanForms:
         loc = np.concatenate([loc * w[..., None], w[..., None]], axis=-1)
     a = T[sidx]
     b = T[sidx + 1]
-    # d[k] runs de Boor's algorithm with the first k arguments b and the others a
-    d = np.broadcast_to(loc, (p + 1,) + loc.shape).copy()
-    ks = np.arange(p + 1)[:, None]
-    for lev in range(1, p + 1):
-        x = np.where(lev <= ks, b[None, :], a[None, :])  # (p + 1, n)
-        for r in range(p, lev - 1, -1):
-            t0 = T[sidx - p + r]
-            t1 = T[sidx + r + 1 - lev]
-            den = t1 - t0
-            al = ((x - t0) / den)[..., None]
-            be = ((t1 - x) / den)[..., None]
-            d[:, :, r] = be * d[:, :, r - 1] + al * d[:, :, r]
-    bez = np.ascontiguousarray(np.moveaxis(d[:, :, p], 0, 1))  # (n, p + 1, D)
-    diffs = [bez]
-    for j in range(1, p + 1):
-        prev = diffs[-1]
-        diffs.append((p - j + 1) * (prev[:, 1:] - prev[:, :-1]))
-    stacked = np.zeros((p + 1,) + bez.shape)
-    for j, dj in enumerate(diffs):
-        stacked[j, :, : p + 1 - j] = dj
-    out = SpanForms(bp, np.diff(bp), tuple(diffs), p, curve.dim, rational, stacked)
+    K = min(p, MAX_ORDER)
+    table = np.zeros((K + 1,) + loc.shape)
+    for k in range(K + 1):
+        if k:
+            r = np.arange(p - k + 1)
+            den = T[sidx[:, None] + r + 1] - T[sidx[:, None] - p + r + k]
+            loc = (p - k + 1) * (loc[:, 1:] - loc[:, :-1]) / den[..., None]
+        q = p - k
+        # d[j] runs de Boor's algorithm with the first j arguments b and the others a
+        d = np.broadcast_to(loc, (q + 1,) + loc.shape).copy()
+        js = np.arange(q + 1)[:, None]
+        for lev in range(1, q + 1):
+            x = np.where(lev <= js, b[None, :], a[None, :])  # (q + 1, n)
+            for r0 in range(q, lev - 1, -1):
+                t0 = T[sidx - p + r0 + k]
+                t1 = T[sidx + r0 + 1 - lev]
+                den1 = t1 - t0
+                al = ((x - t0) / den1)[..., None]
+                be = ((t1 - x) / den1)[..., None]
+                d[:, :, r0] = be * d[:, :, r0 - 1] + al * d[:, :, r0]
+        table[k, :, : q + 1] = np.moveaxis(d[:, :, q], 0, 1)
+    out = SpanForms(bp, np.diff(bp), p, curve.dim, rational, table)
     cache["span_forms"] = out
     return out

@@ -432,10 +432,7 @@ def continuity_at(curve: BSplineCurve | _CurveLike, u: float, *,
         raise DomainError(f"u must be finite, got {x!r}")
     a, b = c.domain
     if c.is_periodic:
-        if not a <= x < b:
-            x = a + (x - a) % (b - a)
-        if x >= b:
-            x = a
+        x = float(c._wrap(np.array([x]), "right")[0])  # onto [a, b), as evaluation does
     elif not a < x < b:
         raise DomainError(
             f"continuity_at needs an interior parameter, a < u < b; u = {fmt(x)}, domain"

@@ -11,9 +11,14 @@ estimate agrees with the sum of its halves to ``1e-14`` of the curve's length
 (weighted by the interval's share of the domain), so the result is accurate to
 about ``1e-13`` relative, at cusps and on rational curves too.
 
-The partition and the running sums are computed once per curve and cached;
-``parameter_at_length`` solves ``s(t) = s`` by Newton's method safeguarded by
-bisection inside the interval holding ``s``.
+Every span is integrated in its own parameter ``x`` in [0, 1]
+(:mod:`splinecad._span_forms`: its Bezier form, ``t = t_s + h x``), so the
+Gauss nodes keep their places to 1e-16 of the span however narrow it is and
+wherever it lies (in the curve's parameter a node rounds by ``ulp(t) / h`` of
+the span: 1.5e-7 for a span 3e-9 wide at ``t = 2.9``).  The partition and the
+running sums are computed once per curve and cached; ``parameter_at_length``
+solves ``s(x) = s`` in the local parameter of the interval holding ``s`` by
+Newton's method safeguarded by bisection, and returns ``t_s + h x``.
 
 Examples
 --------
@@ -65,7 +70,7 @@ Partition = tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray]
 
 
 def _speed(forms: SpanForms, span: IntArray, s: FloatArray) -> FloatArray:
-    """``|dC/ds|`` at local parameters ``s`` (N, m) of the spans ``span`` (N,)."""
+    """``|C'|`` at local parameters ``s`` (N, m) of the spans ``span`` (N,)."""
     return forms.speeds(span, s)
 
 
@@ -76,17 +81,18 @@ def _gauss(forms: SpanForms, span: IntArray, lo: FloatArray, hi: FloatArray) -> 
 
 def _gauss_max(forms: SpanForms, span: IntArray, lo: FloatArray,
                hi: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Gauss-Legendre estimates over each local [lo, hi] and the largest speed at its nodes."""
+    """Gauss-Legendre estimates over each local [lo, hi] and the largest speed at its nodes
+    (``|dC/ds| = h |C'|``, in the local parameter)."""
     if lo.size == 0:
         return np.zeros(0), np.zeros(0)
-    h = hi - lo
-    u = lo[:, None] + h[:, None] * _GL_X[None, :]
+    h = (hi - lo) * forms.h[span]  # the interval's width in the curve's parameter
+    u = lo[:, None] + (hi - lo)[:, None] * _GL_X[None, :]
     v = _speed(forms, span, u)
-    return np.asarray((v @ _GL_W) * h, dtype=np.float64), v.max(axis=1)
+    return np.asarray((v @ _GL_W) * h, dtype=np.float64), v.max(axis=1) * forms.h[span]
 
 
 def _dot12(forms: SpanForms, span: IntArray, s: FloatArray) -> FloatArray:
-    """``C' . C''`` (local parameter) at ``s`` (N, m) of the spans ``span``."""
+    """``C' . C''`` at local parameters ``s`` (N, m) of the spans ``span``."""
     d = forms.derivatives(span, s, 2)
     return np.asarray(np.einsum("...i,...i->...", d[..., 1, :], d[..., 2, :]))
 
@@ -368,7 +374,7 @@ def parameter_at_length(curve: BSplineCurve, s: ArrayLike) -> Any:
         idx = np.flatnonzero(active)
         xi = x[idx]
         f = _gauss(forms, span[idx], start[idx], xi) - r[idx]
-        v = _speed(forms, span[idx], xi[:, None])[:, 0]
+        v = _speed(forms, span[idx], xi[:, None])[:, 0] * forms.h[span[idx]]  # ds/dx
         new, bis, _ = newton_step(xi, f, v, lo_b, hi_b, idx)
         conv = (np.abs(f) <= goal) | ~((bis > lo_b[idx]) & (bis < hi_b[idx]))
         x[idx] = np.where(conv, xi, new)

@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._inputs import as_float_array
+from ._newton import newton_step
 from ._scale import rescaled, vector_norm
 from .errors import DimensionError
 
@@ -301,14 +302,7 @@ def _refine(curve: BSplineCurve, q: FloatArray, t: FloatArray, lo: FloatArray,
         r = d[:, 0] - q[i]
         f = np.einsum("ij,ij->i", d[:, 1], r)
         fp = np.einsum("ij,ij->i", d[:, 2], r) + np.einsum("ij,ij->i", d[:, 1], d[:, 1])
-        neg = f < 0
-        a[i] = np.where(neg, ti, a[i])
-        b[i] = np.where(neg, b[i], ti)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            step = ti - f / fp
-        mid = 0.5 * (a[i] + b[i])
-        bad = ~np.isfinite(step) | (step < a[i]) | (step > b[i]) | (fp <= 0)
-        new = np.where(bad, mid, step)
+        new, mid, bad = newton_step(ti, f, fp, a, b, i)
         # the step's own rounding: f is known to eps |C'| (|C| + |P|), so u to that / f'
         speed = np.sqrt(np.einsum("ij,ij->i", d[:, 1], d[:, 1]))
         with np.errstate(divide="ignore", invalid="ignore"):

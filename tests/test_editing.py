@@ -260,7 +260,7 @@ def test_reduce_degree_errors() -> None:
     assert again.deviation == info.value.deviation
     with pytest.raises(DegreeError):
         BSplineCurve([[0, 0], [1, 1]], [0, 0, 1, 1], 1).reduce_degree()
-    with pytest.raises(DomainError, match="clamped"):
+    with pytest.raises(DomainError, match="refine"):  # closed, simple knots: one piece left
         BSplineCurve.closed([[1, 0], [0, 1], [-1, 0], [0, -1]], 2).reduce_degree()
     with pytest.raises(SplineError, match="tol"):
         c.reduce_degree(tol=-1.0)
@@ -268,6 +268,71 @@ def test_reduce_degree_errors() -> None:
     # keep one order of continuity less
     q = c.refine([0.5]).elevate_degree()
     assert q.reduce_degree().degree == 2
+
+
+@given(sst.closed_curves(degree=st.integers(1, 5), rational=st.booleans(),
+                         seam_multiplicity=st.integers(1, 5),
+                         interior_multiplicity=st.integers(1, 5)),
+       st.integers(1, 2))
+def test_closed_elevate_then_reduce_gives_the_curve_back(c: BSplineCurve, times: int) -> None:
+    up = c.elevate_degree(times)
+    back = up
+    for _ in range(times):
+        back = back.reduce_degree(tol=1e-9)
+    assert back.is_periodic and back.degree == c.degree and back.domain == c.domain
+    np.testing.assert_array_equal(back.periodic_knots, c.periodic_knots)
+    np.testing.assert_allclose(back.periodic_control_points, c.periodic_control_points,
+                               rtol=0, atol=1e-9 * _scale(c))
+    if c.weights is not None:
+        assert back.periodic_weights is not None and c.periodic_weights is not None
+        np.testing.assert_allclose(back.periodic_weights / back.periodic_weights[0],
+                                   c.periodic_weights / c.periodic_weights[0], rtol=1e-9)
+
+
+@given(sst.closed_curves(degree=st.integers(2, 5), rational=st.booleans(),
+                         seam_multiplicity=st.integers(1, 5)))
+def test_closed_reduction_stays_within_its_bound(c: BSplineCurve) -> None:
+    from splinecad._reduce import closed_reduction
+    from splinecad.errors import DegreeReductionError, WeightsError
+
+    tau = c.periodic_knots
+    assert tau is not None
+    d, m = knots.multiplicities(tau)
+    f = c.refine(d[1:-1][m[1:-1] < c.degree])     # reducible piece by piece
+    try:
+        _, bound, pieces, seam = closed_reduction(f)
+    except WeightsError:  # a rational reduction can leave the positive weights (as open)
+        assume(False)
+    assume(bound < 1e3)
+    red = f.reduce_degree(tol=bound * (1 + 1e-12) + 1e-15)
+    assert red.is_periodic and red.domain == f.domain and red.degree == f.degree - 1
+    a, b = f.domain
+    u = np.linspace(a, b, 301)
+    dev = float(np.linalg.norm(red(u) - f(u), axis=-1).max())
+    assert dev <= bound * f.size + 1e-12 * _scale(c)
+    # the seam keeps one copy less, at least one; the interior knots one less each
+    rt = red.periodic_knots
+    assert rt is not None
+    assert int(np.count_nonzero(rt == rt[0])) == max(int(m[0]) - 1, 1)
+    if bound > 1e-6:
+        with pytest.raises(DegreeReductionError, match="seam") as info:
+            f.reduce_degree(tol=bound * (1 - 1e-9))
+        assert info.value.deviation == bound
+
+
+def test_closed_reduction_of_a_circle() -> None:
+    from splinecad.conics import circle
+    from splinecad.errors import DegreeReductionError
+
+    ring = circle([0, 0, 0], 1.0)  # closed rational quadratic, three arcs (seam double)
+    with pytest.raises(DegreeReductionError, match="seam") as info:
+        ring.reduce_degree(tol=1e-3)
+    assert info.value.deviation > 0.5            # a triangle is far from a circle
+    tri = ring.reduce_degree(tol=10.0)
+    assert tri.is_periodic and tri.degree == 1 and tri.domain == ring.domain
+    # the arcs' ends are kept: the triangle's corners lie on the circle at the knots
+    k = np.unique(ring.periodic_knots)[:-1]
+    np.testing.assert_allclose(tri(k), ring(k), atol=1e-15)
 
 
 # -- join -----------------------------------------------------------------------------

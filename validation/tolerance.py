@@ -115,17 +115,7 @@ def _gamma(n: int | FloatArray) -> FloatArray:
 
 def _wrap(curve: BSplineCurve, u: FloatArray, side: Side) -> FloatArray:
     """Parameters of a closed curve wrapped into one period as the curve does."""
-    a, b = curve.domain
-    period = b - a
-    if side == "right":
-        w = a + np.mod(u - a, period)
-        w[w >= b] = a
-        inside = (u >= a) & (u < b)
-    else:
-        w = b - np.mod(b - u, period)
-        w[w <= a] = b
-        inside = (u > a) & (u <= b)
-    return np.where(inside, u, w)
+    return curve._wrap(np.asarray(u, dtype=np.float64), side)
 
 
 def span_index(curve: BSplineCurve, u: ArrayLike, side: Side = "right") -> NDArray[np.intp]:

@@ -21,12 +21,16 @@ moves the point by ``|C'|`` times its rounding.
 * ``reversed``: ``curve.reversed()`` vs ``Reverse()``; ``ReversedParameter``
   vs ``a + b - u``.
 * ``seam``: ``closed.with_seam_at(u)`` vs ``InsertKnot`` + ``SetOrigin``.
-* ``join``: the curve split into three pieces (one reversed back, one
-  elevated, one made rational) and joined again, vs
+* ``join``: the curve split into three pieces (one elevated; the weights of
+  the other two scaled by 3 and 0.37, or made rational with those weights, so
+  the end weights disagree at both junctions) and joined again, vs
   ``GeomConvert_CompCurveToBSplineCurve``.
 * ``reduce-degree``: ``curve.elevate_degree().reduce_degree()`` gives the
   curve back (same poles), and a refined curve reduced piece by piece stays
-  within its error bound (dense sampling, exact arithmetic at the knots); vs
+  within its error bound (dense sampling, exact arithmetic at the knots); a
+  closed curve both as a closed curve (same periodic knots and poles back; the
+  refined closed curve within the bound with its seam removal) and opened at
+  the seam; vs
   OCCT's Bezier decomposition (``GeomConvert_BSplineCurveToBezierCurve``, the
   first stage) and ``GeomConvert_ApproxCurve`` at degree p - 1 (its deviation
   and pole count beside splinecad's).
@@ -140,8 +144,33 @@ def _exact_moved(curve: BSplineCurve, other: BSplineCurve, u: FloatArray,
     return worst
 
 
+def _end_weights(c: BSplineCurve) -> tuple[float, float]:
+    w = c.weights
+    return (1.0, 1.0) if w is None else (float(w[0]), float(w[-1]))
+
+
 def _speed(ctx: Context) -> float:
     return float(ctx.magnitudes(1)[1])
+
+
+def _occt_or_result(ctx: Context, name: str, ratio: float, quantity: str, count: int,
+                    detail: str) -> tuple[Any, CheckResult]:
+    """(OCCT's editing operations or None, the result from splinecad's own ratio).
+
+    Without OCCT the result says why (``OCCT n/a``) and is the verdict.
+    """
+    ops = edit_ops()
+    if ctx.occ is None or ops is None:
+        return None, result(name, ratio * TOL, quantity, count=count,
+                            detail=detail + f"; OCCT n/a ({ctx.occ_reason})")
+    return ops, result(name, ratio * TOL, quantity, count=count, detail=detail)
+
+
+def _occt_failed(res: CheckResult, what: str, exc: Exception) -> CheckResult:
+    """``res`` with OCCT's failure to compute its reference listed as OCCT's discrepancy."""
+    res.occt_discrepancy = f"{what} failed: {exc}"
+    res.discrepancy_of, res.discrepancy_kind = "OCCT", "invalid-result"
+    return res
 
 
 def _judge(ctx: Context, name: str, quantity: str, own_ratio: float, detail: str,
@@ -228,17 +257,13 @@ def segment(ctx: Context) -> CheckResult:
     detail = (f"[{t0:.9g}, {t1:.9g}] ({how}); splinecad {_describe(mine)}; max |piece(u) -"
               f" curve(u)| {diff:.1e} ({ratio:.2f} of its bound)")
     quantity = "max |segment(u) - curve(u)| in units of its condition-aware bound x TOL"
-    ops = edit_ops()
-    if ctx.occ is None or ops is None:
-        return result(name, ratio * TOL, quantity, count=u.size,
-                      detail=detail + f"; OCCT n/a ({ctx.occ_reason})")
+    ops, res = _occt_or_result(ctx, name, ratio, quantity, u.size, detail)
+    if ops is None:
+        return res
     try:
         ref = ops.occ_segment(ctx.occ, t0, t1)
     except SplineError as exc:
-        res = result(name, ratio * TOL, quantity, count=u.size, detail=detail)
-        res.occt_discrepancy = f"OCCT's Segment({t0:.17g}, {t1:.17g}) failed: {exc}"
-        res.discrepancy_of, res.discrepancy_kind = "OCCT", "invalid-result"
-        return res
+        return _occt_failed(res, f"OCCT's Segment({t0:.17g}, {t1:.17g})", exc)
     if ref.domain != mine.domain:
         ra, rb = ref.domain
         moved = max(abs(ra - t0), abs(rb - t1))
@@ -274,10 +299,9 @@ def reversed_check(ctx: Context) -> CheckResult:
     detail = (f"max |reversed(a + b - u) - curve(u)| {diff:.1e} ({ratio:.2f} of its bound)"
               f"; {_describe(mine)}")
     quantity = "max |reversed(a + b - u) - curve(u)| in units of its bound x TOL"
-    ops = edit_ops()
-    if ctx.occ is None or ops is None:
-        return result(name, ratio * TOL, quantity, count=u.size,
-                      detail=detail + f"; OCCT n/a ({ctx.occ_reason})")
+    ops, res = _occt_or_result(ctx, name, ratio, quantity, u.size, detail)
+    if ops is None:
+        return res
     ref = ops.occ_reversed(ctx.occ)
     v_ref = ops.occ_reversed_parameter(ctx.occ, u)
     par = float(np.abs(v_ref - v).max())
@@ -325,17 +349,13 @@ def seam(ctx: Context) -> CheckResult:
     detail = (f"seam at {x:.9g} ({how}); new domain [{lo:.9g}, {hi:.9g}]; max |new(v) -"
               f" curve(v)| {diff:.1e} ({ratio:.2f} of its bound)")
     quantity = "max |with_seam_at(u)(v) - curve(v)| in units of its bound x TOL"
-    ops = edit_ops()
-    if ctx.occ is None or ops is None:
-        return result(name, ratio * TOL, quantity, count=v.size,
-                      detail=detail + f"; OCCT n/a ({ctx.occ_reason})")
+    ops, res = _occt_or_result(ctx, name, ratio, quantity, v.size, detail)
+    if ops is None:
+        return res
     try:
         ref = ops.occ_set_origin(ctx.occ, x)
     except SplineError as exc:
-        res = result(name, ratio * TOL, quantity, count=v.size, detail=detail)
-        res.occt_discrepancy = f"OCCT's InsertKnot + SetOrigin failed: {exc}"
-        res.discrepancy_of, res.discrepancy_kind = "OCCT", "invalid-result"
-        return res
+        return _occt_failed(res, "OCCT's InsertKnot + SetOrigin", exc)
     knot_tol = 4 * float(np.spacing(max(abs(hi), period)))
     return _judge(ctx, name, quantity, ratio, detail, mine, ref, 2 * ins, knot_tol,
                   "InsertKnot + SetOrigin", u, v, v, 2 * ins + shift)
@@ -360,11 +380,16 @@ def join(ctx: Context) -> CheckResult:
     if c.degree < 12:
         pieces[1] = pieces[1].elevate_degree()
         notes.append("middle piece elevated")
-    if not pieces[2].is_rational:
-        w = np.full(pieces[2].n_control, 2.0)
-        pieces[2] = BSplineCurve(pieces[2].control_points, pieces[2].knots, pieces[2].degree,
-                                 weights=w)
-        notes.append("last piece rational (weights 2)")
+    # unequal weights at both junctions: the middle and last pieces' weights scaled by 3
+    # and 0.37 (the same curves), so join must match each piece's weights to the
+    # previous end weight; a polynomial piece becomes rational with those weights
+    for k, f in ((1, 3.0), (2, 0.37)):
+        q = pieces[k]
+        w = f * (q.weights if q.weights is not None else np.ones(q.n_control))
+        pieces[k] = BSplineCurve(q.control_points, q.knots, q.degree, weights=w)
+    notes.append("middle and last weights x3 and x0.37 (end weights "
+                 + ", ".join(f"{_end_weights(q)[0]:.3g}..{_end_weights(q)[1]:.3g}"
+                             for q in pieces) + ")")
     tol = 1e-9 * max(c.size, np.finfo(float).tiny)
     mine = splinecad.join(pieces, tol=tol)
     # a gap far above tol is refused, naming the piece
@@ -386,17 +411,13 @@ def join(ctx: Context) -> CheckResult:
               f" {_describe(mine)}; max |joined(u) - curve(u)| {diff:.1e} ({ratio:.2f} of its"
               f" bound); a 1e-3 gap {refused}")
     quantity = "max |join(pieces)(u) - curve(u)| in units of its bound x TOL"
-    ops = edit_ops()
-    if ctx.occ is None or ops is None:
-        return result(name, ratio * TOL, quantity, count=u.size,
-                      detail=detail + f"; OCCT n/a ({ctx.occ_reason})")
-    res = result(name, ratio * TOL, quantity, count=u.size, detail=detail)
+    ops, res = _occt_or_result(ctx, name, ratio, quantity, u.size, detail)
+    if ops is None:
+        return res
     try:
         ref = ops.occ_join(pieces, tolerance=tol)
     except SplineError as exc:
-        res.occt_discrepancy = f"OCCT's CompCurveToBSplineCurve failed: {exc}"
-        res.discrepancy_of, res.discrepancy_kind = "OCCT", "invalid-result"
-        return res
+        return _occt_failed(res, "OCCT's CompCurveToBSplineCurve", exc)
     dp, dk, _ = _pole_difference(mine, ref)
     if dp <= ins and dk <= 8 * float(np.spacing(max(abs(a), abs(b), ctx.length))):
         res.detail += f"; same poles/knots as OCCT (poles {dp:.1e}, knots {dk:.1e})"
@@ -493,7 +514,12 @@ def reduce_degree(ctx: Context) -> CheckResult:
         api = _api_contract(refined, res.bound, DegreeReductionError)
     worst = max(r1, r_pole, r2, 0.0 if same_knots else 1.0 / TOL, 0.0 if api == "ok" or
                 api.startswith("n/a") else 1.0 / TOL)
-    detail = (f"elevate+reduce: knots {'same' if same_knots else 'DIFFER'}, poles {pole:.1e}"
+    closed_note = ""
+    if c.is_periodic:
+        r3, closed_note = _closed_reduction_ratio(ctx, u)
+        worst = max(worst, r3)
+    detail = (f"{closed_note}elevate+reduce: knots {'same' if same_knots else 'DIFFER'},"
+              f" poles {pole:.1e}"
               f" ({r_pole:.2f} of {pole_tol:.1e}), geometry {d1:.1e} ({r1:.2f} of its bound),"
               f" reduction bound {back.bound:.1e}; refined curve reduced: bound"
               f" {res.bound:.2e}, sampled+exact deviation {d2 / size:.2e} ({r2:.2f} of the"
@@ -506,32 +532,95 @@ def reduce_degree(ctx: Context) -> CheckResult:
         out.detail += f"; OCCT n/a ({ctx.occ_reason or 'degree above 25'})"
         return out
     out.detail += "; " + _bezier_difference(ctx, base, ops)
-    try:
-        cont = int(min(2, max(0, (c.degree - 1) // 2)))
-        ref, max_err = ops.occ_approximate(up, c.degree, tolerance=max(1e-9 * size, 1e-12),
-                                           continuity=cont)
-        occ_dev = float(vector_norm(ref(u)[:, : c.dim] - up(u), axis=-1).max())
-        out.detail += (f"; OCCT ApproxCurve at degree {c.degree} (C{cont}): {ref.n_control}"
-                       f" poles (splinecad {again.n_control}), deviation {occ_dev / size:.1e}"
-                       f" of the size (reports {max_err / size:.1e})")
+    sources = [("", up, again.n_control)]
+    if c.is_periodic:  # OCCT's approximation of the closed curve itself, too
+        sources.append(("closed curve: ", c.elevate_degree(), c.periodic_control_points.shape[0]))
+    cont = int(min(2, max(0, (c.degree - 1) // 2)))
+    for label, src, mine_n in sources:
+        try:
+            ref, max_err = ops.occ_approximate(src, c.degree,
+                                               tolerance=max(1e-9 * size, 1e-12),
+                                               continuity=cont)
+        except SplineError as exc:
+            out.detail += f"; {label}OCCT ApproxCurve failed: {exc}"
+            continue
+        occ_dev = float(vector_norm(ref(u)[:, : c.dim] - src(u), axis=-1).max())
+        out.detail += (f"; {label}OCCT ApproxCurve at degree {c.degree} (C{cont}):"
+                       f" {ref.n_control} poles{' (open)' if label and not ref.is_periodic else ''}"
+                       f" (splinecad {mine_n}), deviation {occ_dev / size:.1e} of the size"
+                       f" (reports {max_err / size:.1e})")
+        if out.occt_discrepancy:
+            continue
         if occ_dev > 10 * max(max_err, 1e-9 * size) + ins:
-            out.occt_discrepancy = (f"OCCT's GeomConvert_ApproxCurve reports MaxError"
-                                    f" {max_err:.2e} but deviates by {occ_dev:.2e}")
+            out.occt_discrepancy = (f"OCCT's GeomConvert_ApproxCurve ({label or 'open curve'})"
+                                    f" reports MaxError {max_err:.2e} but deviates by"
+                                    f" {occ_dev:.2e}")
             out.occt_figure = occ_dev / size
             out.discrepancy_of, out.discrepancy_kind = "OCCT", "approximation"
         elif c.weights is None and occ_dev > 1e3 * 1e-9 * size:
             # the curve is exactly of degree p (it was elevated), and polynomial: OCCT's
             # polynomial approximation could reach the tolerance and does not
             out.occt_discrepancy = (
-                f"OCCT's GeomConvert_ApproxCurve at degree {c.degree} (C{cont}), asked for"
-                f" 1e-9 of the size, deviates by {occ_dev / size:.2e} of it with"
-                f" {ref.n_control} poles; the curve is exactly of that degree (splinecad's"
-                f" reduction: {again.n_control} poles, {d1 / size:.1e})")
+                f"OCCT's GeomConvert_ApproxCurve at degree {c.degree} (C{cont}) of the"
+                f" {label[:-2] or 'open curve'}, asked for 1e-9 of the size, deviates by"
+                f" {occ_dev / size:.2e} of it with {ref.n_control} poles; the curve is"
+                f" exactly of that degree (splinecad's reduction: {mine_n} poles,"
+                f" {d1 / size:.1e})")
             out.occt_figure = occ_dev / size
             out.discrepancy_of, out.discrepancy_kind = "OCCT", "approximation"
-    except SplineError as exc:
-        out.detail += f"; OCCT ApproxCurve failed: {exc}"
     return out
+
+
+def _closed_reduction_ratio(ctx: Context, u: FloatArray) -> tuple[float, str]:
+    """A closed curve reduced as a closed curve: elevate + reduce gives it back (same
+    periodic knots and poles); refined and reduced it stays within the bound (sampled, and
+    exactly at a few parameters)."""
+    from splinecad._reduce import closed_reduction
+
+    c = ctx.curve
+    size = max(c.size, np.finfo(float).tiny)
+    up = c.elevate_degree()
+    try:
+        back, bound, _, seam_dev = closed_reduction(up)
+    except SplineError as exc:
+        return 1.0 / TOL, f"closed elevate+reduce FAILED ({exc}); "
+    kb, kc = back.periodic_knots, c.periodic_knots
+    same = kb is not None and kc is not None and bool(np.array_equal(kb, kc))
+    ins = 2 * _insertion_bound(up)
+    pole = (float(np.abs(back.periodic_control_points - c.periodic_control_points).max())
+            if same and back.periodic_control_points.shape == c.periodic_control_points.shape
+            else float("inf"))
+    r_pole = pole / (ins + 4 * bound * size)
+    v = u[u < ctx.b]
+    r1, d1 = _geometry_ratio(c, back, v, v, ins + bound * size)
+    worst = max(r1, r_pole, 0.0 if same else 1.0 / TOL)
+    note = (f"closed elevate+reduce: periodic knots {'same' if same else 'DIFFER'}, poles"
+            f" {pole:.1e} ({r_pole:.2f} of its bound), geometry {d1:.1e} ({r1:.2f}),"
+            f" seam removal {seam_dev:.1e}")
+    tau = c.periodic_knots
+    assert tau is not None
+    d, m = _knots_mults(tau)
+    inner = d[1:-1][m[1:-1] < c.degree]
+    if c.degree > 1:
+        f = c.refine(inner) if inner.size else c
+        try:
+            red, bound2, _, seam2 = closed_reduction(f)
+        except SplineError as exc:  # weights <= 0, too few points: the contract's refusals
+            return worst, note + f"; refined closed reduction refused ({exc}); "
+        allowed = ins + bound2 * size
+        r2, d2 = _geometry_ratio(f, red, v, v, allowed)
+        pick = v[np.unique(np.linspace(0, v.size - 1, 6).astype(int))]
+        exact = _exact_moved(f, red, pick, pick) / allowed
+        worst = max(worst, r2, exact)
+        note += (f"; refined closed curve reduced: bound {bound2:.2e} (seam {seam2:.1e}),"
+                 f" deviation {d2 / size:.2e} ({max(r2, exact):.2f} of the bound)")
+    return worst, note + "; open: "
+
+
+def _knots_mults(k: FloatArray) -> tuple[FloatArray, Any]:
+    from splinecad import knots as _knots
+
+    return _knots.multiplicities(np.asarray(k))
 
 
 def _inner_knots(c: BSplineCurve) -> tuple[FloatArray, Any]:
