@@ -168,9 +168,9 @@ def _wrap_near_knot(c: BSplineCurve, xw: Any, x: float, nn: int, got: np.ndarray
 
     Wrapping a parameter by the period in float rounds it by up to a few
     eps |x|; where that lands it within the rounding of a knot at which some
-    derivative jumps (a degree-1 closed curve's seam: t = -62.89 wraps to
-    56.55161232012970 or ...74 = b, i.e. the last span's D1 or the first
-    one's), the two one-sided values are both correct answers for the
+    derivative jumps (D^k, or D^(k+1) whose size bounds D^k's change; a degree-1
+    closed curve's seam: t = -62.89 wraps to 56.55161232012970 or ...74 = b,
+    the last span's D1 or the first one's), the one-sided values are correct for the
     parameter the caller gave; the D^(k+1) bound above does not cover a jump.
     """
     delta = 8 * EPS * abs(MPF(x)) + 4 * EPS * (abs(MPF(c.domain[0])) + abs(MPF(c.domain[1])))
@@ -184,7 +184,16 @@ def _wrap_near_knot(c: BSplineCurve, xw: Any, x: float, nn: int, got: np.ndarray
         for side in ("left", "right"):
             if (km == a and side == "left") or (km == b and side == "right"):
                 continue
-            if compare(got, reference(c, km, nn, side))[0] is None:
+            ref = reference(c, km, nn + 1, side)
+            # the float parameter lies up to |xw - km| + delta beside the knot on this side,
+            # where D^(k+1) may differ from the exact point's (it jumps at the knot)
+            far = abs(xw - km) + delta
+            for k in range(nn + 1):
+                ref.bound[k] = [bd + far * (abs(v) + bn / ref.gamma)
+                                for bd, v, bn in zip(ref.bound[k], ref.value[k + 1],
+                                                     ref.bound[k + 1])]
+            if compare(got, Reference(ref.value[: nn + 1], ref.bound[: nn + 1],
+                                      ref.gamma))[0] is None:
                 return True
     return False
 
