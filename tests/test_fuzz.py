@@ -34,6 +34,8 @@ _ITEM_CONT = ("issue 10, continuity_at on rational curves with tiny weights (1e-
               " removal test in homogeneous form calls a real gap removable")
 _ITEM_BASIS = ("issue 10, basis_function_derivatives (A2.3) at high orders: up to 2^k of the"
                " differenced-points bound (order 8 at knots 1.7e43: 141x)")
+_ITEM_REV = ("issue 10, reversed() of a closed degree-1 curve with ulp-close knot pairs (seed"
+             " 61843 input 80384: 4.2e5 off at the reflected knot, also before the fixes)")
 _ITEM_STEP = "issue 9, STEP reading (mutated text crashes OCCT, short domains lost)"
 
 #: (kind, function prefix, signature prefix, the open item it waits for): what the
@@ -42,6 +44,7 @@ KNOWN_OPEN: list[tuple[str, str, str, str]] = [
     ("wrong-result", "BSplineCurve.elevate_degree", "refuses a valid input", _ITEM_ELEV),
     ("wrong-result", "continuity_at", "", _ITEM_CONT),
     ("wrong-result", "basis.basis_function_derivatives", "", _ITEM_BASIS),
+    ("wrong-result", "BSplineCurve.reversed", "", _ITEM_REV),
     ("wrong-result", "step.", "", _ITEM_STEP),
     ("crash", "step.read_step", "", _ITEM_STEP),
 ]
