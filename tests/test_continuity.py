@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -67,6 +67,12 @@ def test_inserted_knots_are_removable(data, frac):
     if np.any(np.abs(curve.knots - u) < 1e-6):
         return
     refined = curve.insert_knot(u)
+    # a curve that is a point (equal control points): the insertion's rounding, an ulp
+    # of the coordinates, is then all of its size, and splinecad._removal refuses the
+    # removal, as documented, correctly for its data (found on seed 0: 0.21875 * 1.5
+    # combined and divided back gave 0.21875000000000003, size 2.8e-17)
+    scale = float(np.abs(curve.control_points).max())
+    assume(curve.size > 1e-9 * scale)
     assert continuity_at(refined, u).parametric == math.inf
     assert continuity_at(curve, u).parametric == math.inf  # inside a span
 
