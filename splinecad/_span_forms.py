@@ -65,6 +65,9 @@ class SpanForms:
     #: (K + 1, n, p + 1, D): [k, i, :p + 1 - k] the Bezier points of the k-th derivative
     #: (homogeneous) on span i; K = min(p, :data:`MAX_ORDER`)
     table: FloatArray
+    #: (n,) the scale of the rounding of C' on each span (its largest Bezier point, for a
+    #: rational curve with the quotient's terms): C' is off by a few ulps of it
+    speed_scale: FloatArray
 
     @property
     def n(self) -> int:
@@ -196,6 +199,20 @@ def span_forms(curve: BSplineCurve) -> SpanForms:
                 be = ((t1 - x) / den1)[..., None]
                 d[:, :, r0] = be * d[:, :, r0 - 1] + al * d[:, :, r0]
         table[k, :, : q + 1] = np.moveaxis(d[:, :, q], 0, 1)
-    out = SpanForms(bp, np.diff(bp), p, curve.dim, rational, table)
+    # how large the rounding of C' can be on each span, as a speed: the differences
+    # of neighbours are exact or relative, so a few ulps of the span's largest C' Bezier
+    # point; for a rational curve (A' - w' C) / w, with C about the span's origin
+    dim = curve.dim
+    z1 = table[1, :, :p]
+    if rational:
+        spread = np.abs(P[idx] - P[sidx - p][:, None, :]).max(axis=(1, 2))
+        wmin = table[0, :, :, dim].min(axis=1)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            scale = (np.abs(z1[..., :dim]).max(axis=(1, 2))
+                     + np.abs(z1[..., dim]).max(axis=1) * spread) / wmin
+    else:
+        scale = np.abs(z1).max(axis=(1, 2))
+    out = SpanForms(bp, np.diff(bp), p, dim, rational, table,
+                    np.nan_to_num(scale, nan=np.inf))
     cache["span_forms"] = out
     return out

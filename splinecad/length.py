@@ -66,7 +66,10 @@ _MAX_INTERVALS = 200_000
 _MIN_SAMPLES = 8
 
 
-Partition = tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray]
+#: (span, local start, local end, length, running sums rounded, running sums' high and
+#: low parts) of every interval, sorted by span and start; the sums have one more entry
+Partition = tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray,
+                  FloatArray]
 
 
 def _speed(forms: SpanForms, span: IntArray, s: FloatArray) -> FloatArray:
@@ -142,10 +145,11 @@ def _partition(curve: BSplineCurve) -> Partition:
     whole = _gauss(forms, sp, lo, hi)
     total = float(whole.sum())
     width = b - a
-    # the rounding floor of the speed: derivatives carry errors of a few ulps of the
-    # control points' magnitude (large when the curve is far from the origin compared
-    # with its size), so no interval is refined below that
-    pmax = float(np.abs(curve.control_points).max())
+    # the rounding floor of the speed: C' carries errors of a few ulps of its span's
+    # scale (from differences of neighbouring control points, so relative to the
+    # derivative itself, not to how far the curve lies from the origin): no interval is
+    # refined below that
+    noise = curve.degree * forms.speed_scale
     done_sp: list[IntArray] = []
     done_lo: list[FloatArray] = []
     done_hi: list[FloatArray] = []
@@ -159,7 +163,7 @@ def _partition(curve: BSplineCurve) -> Partition:
         err = np.abs(whole - (left + right))
         h = hi - lo
         with np.errstate(over="ignore", invalid="ignore"):
-            floor = 64 * eps * h * (np.maximum(vl, vr) + curve.degree * pmax)
+            floor = 64 * eps * h * (np.maximum(vl, vr) + noise[sp] * forms.h[sp])
         share = h * forms.h[sp] / width
         tol = np.maximum(_RTOL * max(total, 0.0) * share, np.nan_to_num(floor))
         ok = (err <= tol) | (depth >= _MAX_DEPTH) | ~((mid > lo) & (mid < hi))
@@ -179,8 +183,10 @@ def _partition(curve: BSplineCurve) -> Partition:
     los = np.concatenate(done_lo)
     sps = np.concatenate(done_sp)
     order = np.lexsort((los, sps))
-    out = (sps[order], los[order], np.concatenate(done_hi)[order],
-           np.concatenate(done_v)[order], _compensated_cumsum(np.concatenate(done_v)[order]))
+    vals = np.concatenate(done_v)[order]
+    cum_hi, cum_lo = _compensated_cumsum(vals)
+    out = (sps[order], los[order], np.concatenate(done_hi)[order], vals, cum_hi + cum_lo,
+           cum_hi, cum_lo)
     cache["arclength"] = out
     return out
 
@@ -194,10 +200,16 @@ def _check_parameters(curve: BSplineCurve, t: ArrayLike, name: str) -> FloatArra
     return u
 
 
-def _compensated_cumsum(values: FloatArray) -> FloatArray:
-    """``[0, v0, v0 + v1, ...]`` with Kahan-Babuska (Neumaier) compensation."""
-    out = np.empty(values.size + 1)
-    out[0] = 0.0
+def _compensated_cumsum(values: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """``[0, v0, v0 + v1, ...]`` as high and low parts (Kahan-Babuska-Neumaier).
+
+    The difference of two sums, ``(hi_j - hi_i) + (lo_j - lo_i)``, is then as accurate
+    as the piece between them (the high parts of nearby sums subtract exactly), not
+    to an ulp of the sums: a span 1e-9 long after a length of 7 keeps its digits.
+    """
+    hi = np.empty(values.size + 1)
+    lo = np.empty(values.size + 1)
+    hi[0] = lo[0] = 0.0
     s = 0.0
     comp = 0.0
     for i, v in enumerate(values.tolist()):
@@ -207,8 +219,9 @@ def _compensated_cumsum(values: FloatArray) -> FloatArray:
         else:
             comp += (v - t) + s
         s = t
-        out[i + 1] = s + comp
-    return out
+        hi[i + 1] = s
+        lo[i + 1] = comp
+    return hi, lo
 
 
 def _locate(forms: SpanForms, part: Partition,
@@ -285,7 +298,7 @@ def curve_length(curve: BSplineCurve, t0: ArrayLike | None = None,
     f1 = np.ascontiguousarray(u1.ravel())
     forms = span_forms(curve)
     part = _partition(curve)
-    sps, los, his, vals, cum = part
+    sps, los, his, vals, _, cum_hi, cum_lo = part
     k0, s0, i0 = _locate(forms, part, f0)
     k1, s1, i1 = _locate(forms, part, f1)
     same = i0 == i1
@@ -296,7 +309,8 @@ def curve_length(curve: BSplineCurve, t0: ArrayLike | None = None,
         j0, j1 = i0[diff], i1[diff]
         head = _gauss(forms, k0[diff], s0[diff], his[j0])
         tail = _gauss(forms, k1[diff], los[j1], s1[diff])
-        out[diff] = head + (cum[j1] - cum[j0 + 1]) + tail
+        between = (cum_hi[j1] - cum_hi[j0 + 1]) + (cum_lo[j1] - cum_lo[j0 + 1])
+        out[diff] = head + between + tail
     out = np.maximum(out, 0.0)
     if not shape:
         return float(out[0])
@@ -343,7 +357,7 @@ def parameter_at_length(curve: BSplineCurve, s: ArrayLike) -> Any:
                 f"s = {fmt(bad)} lies outside [0, {fmt(total)}] (the curve's length)"
             ) from None
     forms = span_forms(curve)
-    sps, los, his, vals, cum = _partition(curve)
+    sps, los, his, vals, cum, _, _ = _partition(curve)
     total = float(cum[-1])
     sv = as_float_array(s, "s")
     shape = sv.shape

@@ -191,3 +191,40 @@ def test_parameter_at_length_inverts_length(c: BSplineCurve, fractions: list[flo
                          for side in ("left", "right")))
     tol = 1e-12 * max(total, 1e-300) + 4 * np.spacing(np.abs(t)) * speed
     assert (np.abs(c.length(c.domain[0], t) - s) <= tol).all()
+
+
+def _mp_speed(c: BSplineCurve, u: mpmath.mpf) -> mpmath.mpf:
+    """|C'(u)| of a polynomial curve in mpmath (de Boor on the derivative's control points)."""
+    p = c.degree
+    T = [mpmath.mpf(float(x)) for x in c.knots]
+    P = [[mpmath.mpf(float(x)) for x in row] for row in c.control_points]
+    Q = [[p * (P[i + 1][j] - P[i][j]) / (T[i + p + 1] - T[i + 1]) for j in range(c.dim)]
+         for i in range(len(P) - 1)]
+    U = T[1:-1]
+    q = p - 1
+    s = max(i for i in range(q, len(U) - q - 1) if U[i] <= u)
+    d = [list(Q[s - q + r]) for r in range(q + 1)]
+    for lev in range(1, q + 1):
+        for r in range(q, lev - 1, -1):
+            lo, hi = U[s - q + r], U[s + r + 1 - lev]
+            a = (u - lo) / (hi - lo)
+            d[r] = [(1 - a) * x + a * y for x, y in zip(d[r - 1], d[r])]
+    return mpmath.sqrt(sum(x * x for x in d[q]))
+
+
+def test_narrow_span_of_a_smooth_cubic_against_exact_arithmetic() -> None:
+    # a span 1e-9 wide at t = 2.9 inside a cubic: its own length and the whole, each to
+    # 1e-13 of itself, against mpmath quadrature of the exact speed (40 digits)
+    rng = np.random.default_rng(7)
+    k = [0.0] * 4 + [1.3, 2.9, 2.9 + 1e-9, 3.7] + [5.0] * 4
+    c = BSplineCurve(rng.uniform(-3, 3, (8, 3)), k, 3)
+    bp = np.unique(k)
+    with mpmath.workdps(40):
+        ends = [mpmath.mpf(float(x)) for x in bp]
+        parts = [mpmath.quad(lambda u: _mp_speed(c, u), [x, y])
+                 for x, y in zip(ends[:-1], ends[1:])]
+        exact = [float(v) for v in parts]
+        total = float(sum(parts))
+    got = c.length(bp[:-1], bp[1:])
+    assert np.all(np.abs(got - exact) <= 1e-13 * np.array(exact))
+    assert abs(c.length() - total) <= 1e-13 * total
