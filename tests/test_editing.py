@@ -416,6 +416,44 @@ def test_join_matches_occts_composite_curve() -> None:
 
 
 @needs_occ
+def test_join_of_rational_pieces_with_unequal_end_weights() -> None:
+    """Pieces of a rational curve whose weights are scaled by 3 and 0.37 (the same
+    curves): join matches each piece's weights to the previous end weight; the chain is
+    the curve, and OCCT's CompCurveToBSplineCurve too, exact arithmetic deciding."""
+    import splinecad
+    from splinecad.occ_ops_edit import occ_join
+    from validation.tolerance import exact_derivatives
+
+    rng = np.random.default_rng(11)
+    n = 8
+    c = BSplineCurve(rng.normal(size=(n, 3)), knots.clamped_uniform(n, 3), 3,
+                     weights=rng.uniform(0.3, 3.0, n))
+    pieces = [c.segment(0.0, 0.3), c.segment(0.3, 0.65), c.segment(0.65, 1.0)]
+    for k, f in ((1, 3.0), (2, 0.37)):
+        q = pieces[k]
+        assert q.weights is not None
+        pieces[k] = BSplineCurve(q.control_points, q.knots, q.degree, weights=f * q.weights)
+    ends = [(q.weights[0], q.weights[-1]) for q in pieces if q.weights is not None]
+    assert abs(ends[1][0] / ends[0][1] - 3.0) < 1e-12     # the end weights disagree
+    mine = splinecad.join(pieces)
+    ref = occ_join(pieces, tolerance=1e-9)
+    u = np.linspace(0.0, 1.0, 9)
+    exact = np.array([exact_derivatives(c, x, 0, "left" if x == 1.0 else "right")[0]
+                      for x in u])
+    for joined in (mine, ref):
+        got = joined(u)
+        assert np.abs(got - exact).max() <= 1e-14 * float(np.abs(exact).max())
+    # splinecad keeps every junction knot (multiplicity degree), OCCT removes them
+    assert mine.n_control == sum(q.n_control for q in pieces) - 2
+    # piece 1's weights in the chain: scaled by one factor, to meet piece 0's end weight
+    n0, n1 = pieces[0].n_control, pieces[1].n_control
+    w0, w1 = pieces[0].weights, pieces[1].weights
+    assert mine.weights is not None and w0 is not None and w1 is not None
+    ratio = mine.weights[n0 - 1: n0 - 1 + n1] / w1
+    np.testing.assert_allclose(ratio, w0[-1] / w1[0], rtol=1e-14)
+
+
+@needs_occ
 def test_occt_composite_curve_reverses_a_closed_piece() -> None:
     """OCCT 7.9.3 adds a piece whose both ends meet the chain reversed; join keeps it."""
     import splinecad
@@ -440,3 +478,18 @@ def test_segment_check_across_the_seam_wraps_the_exact_referee() -> None:
 
     (r,) = run_checks(make_case("periodic/2", 3), ["segment"])
     assert r.status == "pass", r.detail
+
+
+def test_join_and_reduce_checks_cover_unequal_weights_and_closed_curves() -> None:
+    # the battery's join check scales the pieces' weights so the end weights disagree at
+    # both junctions; its reduce-degree check reduces a closed curve as a closed curve
+    pytest.importorskip("OCP")
+    from splinecad.validation.cases import make_case
+    from splinecad.validation.checks import run_checks
+
+    (j,) = run_checks(make_case("rational/1", 0), ["join"])
+    assert j.status == "pass" and "x3 and x0.37" in j.detail, j.detail
+    (r,) = run_checks(make_case("periodic/3", 1), ["reduce-degree"])
+    assert r.status == "pass", r.detail
+    assert "closed elevate+reduce: periodic knots same" in r.detail
+    assert "refined closed curve reduced" in r.detail
