@@ -296,6 +296,16 @@ def _multiplicity(curve: BSplineCurve, x: float) -> int:
     return int(np.count_nonzero(curve.knots == x))
 
 
+def interior_parameter(curve: BSplineCurve, x: float) -> float | None:
+    """``x`` where a knot can stand inside the curve: wrapped onto ``[a, b)`` on a closed
+    curve (as evaluation wraps it; the seam is ``a``), itself strictly inside an open
+    curve's domain, else None."""
+    if curve.is_periodic:
+        return float(curve._wrap(np.array([x]), "right")[0])
+    a, b = curve.domain
+    return x if a < x < b else None
+
+
 def locate_knot(curve: BSplineCurve, u: float, name: str = "u") -> float:
     """``u`` as a knot of the curve where a knot can be removed (interior or a closed seam)."""
     try:
@@ -305,13 +315,13 @@ def locate_knot(curve: BSplineCurve, u: float, name: str = "u") -> float:
     if not math.isfinite(x):
         raise NonFiniteError(f"{name} must be finite, got {x!r}")
     a, b = curve.domain
-    if curve.is_periodic:
-        x = float(curve._wrap(np.array([x]), "right")[0])  # onto [a, b), as evaluation does
-    elif not a < x < b:
+    inner = interior_parameter(curve, x)
+    if inner is None:
         raise DomainError(
             f"{name} = {fmt(x)} is not an interior knot: only knots inside the domain"
             f" ({fmt(a)}, {fmt(b)}) can be removed"
         )
+    x = inner
     if _multiplicity(curve, x) == 0:
         raise SplineError(f"{name} = {fmt(x)} is not a knot of the curve")
     return x

@@ -431,13 +431,13 @@ def continuity_at(curve: BSplineCurve | _CurveLike, u: float, *,
     if not math.isfinite(x):
         raise DomainError(f"u must be finite, got {x!r}")
     a, b = c.domain
-    if c.is_periodic:
-        x = float(c._wrap(np.array([x]), "right")[0])  # onto [a, b), as evaluation does
-    elif not a < x < b:
+    inner = _removal.interior_parameter(c, x)
+    if inner is None:
         raise DomainError(
             f"continuity_at needs an interior parameter, a < u < b; u = {fmt(x)}, domain"
             f" [{fmt(a)}, {fmt(b)}] (use join_continuity for two curves)"
         )
+    x = inner
     p = c.degree
     multiplicity = _removal._multiplicity(c, x)
     removable, deviation = 0, math.nan
