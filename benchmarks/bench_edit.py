@@ -12,8 +12,9 @@ cubic with 200 control points (a closed one for the seam and a closed segment):
 4. ``splinecad.join`` of 20 pieces vs ``GeomConvert_CompCurveToBSplineCurve``.
 5. ``elevate_degree().reduce_degree()`` (The NURBS Book A5.11) vs OCCT's
    ``GeomConvert_ApproxCurve`` at the original degree (OCCT has no B-spline
-   degree reduction), with each one's deviation and pole count; and OCCT's
-   Bezier decomposition vs ``bezier_segments``.
+   degree reduction), with each one's deviation and pole count; the same for a
+   closed cubic (reduced as a closed curve; OCCT's approximation of it); and
+   OCCT's Bezier decomposition vs ``bezier_segments``.
 
 The OCCT times include the conversion of the result back to splinecad (as the
 battery uses them); the conversion alone is timed too.
@@ -120,11 +121,27 @@ def reduce_rows() -> list[Row]:
     dev_occ = float(np.abs(ref(u) - up(u)).max())
     t_bez = median_time(c.bezier_segments)
     t_obez = median_time(lambda: oe.occ_bezier_pieces(c), 3)
+    # a closed cubic: reduced as a closed curve; OCCT's ApproxCurve of the closed curve
+    ring = BSplineCurve.closed(rng.uniform(-1, 1, (n, 3)), 3)
+    rup = ring.elevate_degree()
+    t_ring = median_time(lambda: rup.reduce_degree(tol=1e-12), 3)
+    rback = rup.reduce_degree(tol=1e-12)
+    ur = np.linspace(*ring.domain, 20001)
+    dev_r = float(np.abs(rback(ur) - ring(ur)).max())
+    t_rocc = median_time(lambda: oe.occ_approximate(rup, 3, tolerance=1e-9, continuity=1), 1)
+    rref, rerr = oe.occ_approximate(rup, 3, tolerance=1e-9, continuity=1)
+    dev_rocc = float(np.abs(rref(ur)[:, :3] - rup(ur)).max())
     return [
         (f"splinecad elevate_degree().reduce_degree(), 200-pole cubic ({back.n_control} poles,"
          f" deviation {dev:.1e})", t_mine, "1"),
         (f"OCCT ApproxCurve at degree 3, tol 1e-9, C1 ({ref.n_control} poles, deviation"
          f" {dev_occ:.1e}, reports {err:.1e})", t_occ, _ratio(t_occ, t_mine)),
+        (f"splinecad closed 200-point cubic elevated and reduced (closed,"
+         f" {rback.periodic_control_points.shape[0]}"
+         f" poles, deviation {dev_r:.1e})", t_ring, "1"),
+        (f"OCCT ApproxCurve of it ({'closed' if rref.is_periodic else 'open'},"
+         f" {rref.n_control} poles, deviation {dev_rocc:.1e}, reports {rerr:.1e})", t_rocc,
+         _ratio(t_rocc, t_ring)),
         ("splinecad bezier_segments (reduction's first stage)", t_bez, "1"),
         ("OCCT BSplineCurveToBezierCurve + conversion", t_obez, _ratio(t_obez, t_bez)),
     ]
