@@ -91,7 +91,9 @@ class CurveEditing:
             )
         if self._me().is_periodic:
             period = b - a
-            if x1 - x0 > period:
+            # t0 + period rounds: t1 - t0 may exceed the period by an ulp of the parameters
+            slack = 4 * float(np.spacing(max(abs(x0), abs(x1), period)))
+            if x1 - x0 > period + slack:
                 raise DomainError(
                     f"a segment of a closed curve spans at most one period ({fmt(period)});"
                     f" t1 - t0 = {fmt(x1 - x0)} (t0 = {fmt(x0)}, t1 = {fmt(x1)})"

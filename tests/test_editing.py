@@ -422,7 +422,7 @@ def test_join_of_rational_pieces_with_unequal_end_weights() -> None:
     the curve, and OCCT's CompCurveToBSplineCurve too, exact arithmetic deciding."""
     import splinecad
     from splinecad.occ_ops_edit import occ_join
-    from validation.tolerance import exact_derivatives
+    from splinecad.validation.tolerance import exact_derivatives
 
     rng = np.random.default_rng(11)
     n = 8
@@ -493,3 +493,19 @@ def test_join_and_reduce_checks_cover_unequal_weights_and_closed_curves() -> Non
     assert r.status == "pass", r.detail
     assert "closed elevate+reduce: periodic knots same" in r.detail
     assert "refined closed curve reduced" in r.detail
+
+
+def test_segment_of_one_whole_period_from_any_start() -> None:
+    # t1 = t0 + period rounds to one ulp more than the period (found by Hypothesis): the
+    # whole period from t0, not an error
+    c = BSplineCurve.closed([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], 1,
+                            knots=[0.0, 0.5936374267208134, 1.1872748534416269,
+                                   1.7809122801624404])
+    t0 = 0.5843618419283008
+    t1 = t0 + c.period
+    assert t1 - t0 > c.period
+    piece = c.segment(t0, t1)
+    assert piece.domain == (t0, t1)
+    np.testing.assert_allclose(piece(t1), c(t0), atol=1e-15)
+    with pytest.raises(DomainError, match="at most one period"):
+        c.segment(t0, t0 + 1.01 * c.period)
