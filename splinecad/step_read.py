@@ -26,7 +26,6 @@ entity is bad, and crashes the process on some one-character edits.  So
 from __future__ import annotations
 
 import dataclasses
-import math
 import os
 import pickle
 import re
@@ -37,14 +36,21 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
-import numpy as np
-
-from .bspline import BSplineCurve
 from .errors import NonFiniteError, SplineError, StepFileError
 from .occ import EdgeCurve
 from .step_graph import edge_curves, owners, set_curves
+from .step_match import (
+    FACES,
+    FaceFinder,
+    entity_curves,
+    face_edges,
+    match,
+    match_loose,
+    occt_ids,
+    scan_curves,
+)
 from .step_repair import plan_repairs
-from .step_syntax import Ref, StepModel, bspline_data, check_bspline_curves, repaired_text, scan
+from .step_syntax import Ref, StepModel, check_bspline_curves, repaired_text, scan
 from .step_types import check_types
 
 __all__ = ["StepCurve", "StepProblem", "StepReadResult", "read_step", "DEFAULT_TIMEOUT"]
@@ -67,7 +73,9 @@ class StepProblem:
     kind : str
         "syntax", "value" (not a finite number), "reference", "bspline" (a curve
         OCCT would refuse), "transfer" (a curve that did not come through),
-        "occt" (a failure OCCT's parser reported), "structure" or "crash".
+        "occt" (a failure OCCT's parser reported), "structure", "crash", or "affected"
+        (a curve that came through, or did not, next to a malformed entity: on a face OCCT
+        healed, in a face boundary with a malformed segment; its range may be OCCT's).
     reason : str
     line : int or None
     """
@@ -107,7 +115,16 @@ class StepCurve(EdgeCurve):
         The entities between the curve entity and the shape when they are not just an
         ``EDGE_CURVE``: ``"#136 SURFACE_CURVE < #137 COMPOSITE_CURVE_SEGMENT < ..."`` for a
         face boundary, ``"#12 PCURVE"`` when OCCT built the 3-D curve from a pcurve (then
-        ``entity`` is the pcurve's 2-D curve).
+        ``entity`` is the pcurve's 2-D curve); for a curve OCCT made (``made_from``), how.
+    made_from : int or None
+        For a curve that is not a B-spline curve entity of the file: the ``#id`` of the
+        entity OCCT made it from -- the line or circle a ``convert=True`` record was
+        converted from, or the face whose boundary OCCT's healing completed (a seam it
+        added on a closed surface: ``via`` says which).  Every record has ``entity`` or
+        ``made_from`` where the file has topology OCCT's transfer keeps track of.
+    reversed : bool
+        For an edge with an ``EDGE_CURVE``: ``not same_sense`` (the edge runs against its
+        curve; ``edge`` is oriented so), whatever face OCCT's shape lists it in first.
     """
 
     entity: int | None = None
@@ -117,6 +134,7 @@ class StepCurve(EdgeCurve):
     product: str | None = None
     file: str = ""
     via: str | None = None
+    made_from: int | None = None
 
 
 @dataclass(frozen=True)
@@ -250,10 +268,16 @@ def read_step(path: str | os.PathLike[str], *, periodic: bool = True, convert: b
         recs, more = _read_isolated(src, text, bad, convert, timeout)
         isolated = True
     problems += more
-    if plan.changed or plan.removed:
-        recs = _without_repaired(name, model, recs, plan.changed | plan.removed, problems,
-                                 plan.edits)
+    touched = plan.changed | plan.removed
+    suspects = touched | set(bad) | {p.entity for p in problems if p.entity is not None
+                                     and p.kind in ("syntax", "value", "reference", "occt")
+                                     and (p.entity in model.entities
+                                          or p.entity in model.broken)}
+    suspects -= _same_twice(model)
+    if suspects:
+        recs = _without_repaired(name, model, recs, touched, problems, plan.edits, suspects)
     if problems:
+        recs = _without_unknown(name, model, recs, problems)
         _name_the_missing(name, model, recs, bad, problems)
     if periodic:
         from .step import _as_closed
@@ -277,13 +301,17 @@ def _reperiodized(rec: StepCurve, as_closed: Any) -> StepCurve:
 
 
 def _without_repaired(name: str, model: StepModel, recs: list[StepCurve], touched: set[int],
-                      problems: list[StepProblem], edits: dict[int, str]) -> list[StepCurve]:
+                      problems: list[StepProblem], edits: dict[int, str],
+                      suspects: set[int] | None = None) -> list[StepCurve]:
     """The records whose EDGE_CURVE does not depend on an entity the repair changed or
-    removed; each B-spline curve so left out, or no longer used by the entity the repair
+    removed, or that is malformed (``suspects``, which include ``touched``), nor bounds a
+    face that does (OCCT's healing rebuilds such a face: the ranges of all its edges may
+    change); each B-spline curve so left out, or no longer used by the entity the repair
     changed, is named in ``problems``."""
+    touched_or_bad = set(touched) | (suspects or set())
     refs = model.referrers()
-    above = set(touched)
-    stack = list(touched)
+    above = set(touched_or_bad)
+    stack = list(touched_or_bad)
     while stack:
         for u in refs.get(stack.pop(), ()):
             if u not in above:
@@ -291,17 +319,41 @@ def _without_repaired(name: str, model: StepModel, recs: list[StepCurve], touche
                 stack.append(u)
     edges = edge_curves(model)
     hit = {e for e in above if e in edges}
-    reported: set[int] = set()
+    # a face holding a changed or malformed entity (its surface, a bound, an edge) is healed
+    # by OCCT: its other edges come through, but their ranges may be OCCT's new ones
+    faced: dict[int, int] = {}
+    for f in sorted(above):
+        if f in model.entities and any(t in model.entities[f].parts for t in FACES):
+            for e in face_edges(model, f):
+                if e not in hit:
+                    faced.setdefault(e, f)
+    reported: set[int] = set(touched_or_bad)  # (a malformed curve is named already)
     for e in sorted(hit):
         c = edges[e].curve
         ent = model.entities.get(c) if c is not None else None
         if ent is None or not ent.is_bspline_curve() or c in reported:
             continue
         reported.add(ent.id)
-        cause = touched & _below(model, e)
+        cause = touched_or_bad & _below(model, e)
         why = f"#{min(cause)}" if cause else "a malformed entity"
         problems.append(StepProblem(name, c, "transfer", f"left out: its EDGE_CURVE #{e} depends"
                                     f" on {why}, which is malformed",
+                                    model.line_of(ent.start)))
+    present = {r.entity for r in recs if r.edge_entity in faced}
+    for e in sorted(faced):
+        c = edges[e].curve
+        ent = model.entities.get(c) if c is not None else None
+        if ent is None or not ent.is_bspline_curve() or c in reported:
+            continue
+        reported.add(ent.id)
+        f = faced[e]
+        cause = touched_or_bad & _below(model, f, depth=12)
+        why = f"#{min(cause)}" if cause else "a malformed entity"
+        how = ("" if c in present else
+               " (it did not come through)")
+        problems.append(StepProblem(name, c, "affected", f"its EDGE_CURVE #{e} bounds face #{f},"
+                                    f" which holds {why}, which is malformed: OCCT's healing of"
+                                    f" the face may have changed the edge's range{how}",
                                     model.line_of(ent.start)))
     kept = [r for r in recs if r.edge_entity not in hit]
     present = {r.entity for r in kept}
@@ -315,13 +367,57 @@ def _without_repaired(name: str, model: StepModel, recs: list[StepCurve], touche
             reported.add(c)
             problems.append(StepProblem(name, c, "transfer", f"left out: #{t}, which uses it,"
                                         " is malformed", model.line_of(ent.start)))
-    unknown = [r for r in kept if r.entity is None and r.edge_entity is None]
-    if unknown:  # curves OCCT made that no entity accounts for: not vouched for after a repair
-        problems.append(StepProblem(name, None, "transfer", f"left out: {len(unknown)} curve(s)"
-                                    " OpenCASCADE built that match no entity of the file"
-                                    " (the file was repaired)"))
-        kept = [r for r in kept if not (r.entity is None and r.edge_entity is None)]
+    for r in kept:  # face boundary / curve set curves (no EDGE_CURVE): the chain using them
+        if r.edge_entity is not None or r.entity is None or r.entity in reported:
+            continue
+        bad_users = _carriers_above(model, r.entity, refs) & above
+        if bad_users:
+            reported.add(r.entity)
+            u = min(bad_users)
+            problems.append(StepProblem(name, r.entity, "affected", f"#{u}"
+                                        f" {model.entities[u].types[0]}, which uses it, holds a"
+                                        " malformed entity: OCCT may have dropped or changed"
+                                        " its edges",
+                                        model.line_of(model.entities[r.entity].start)))
+    for f in sorted({r.made_from for r in kept if r.made_from is not None
+                     and r.made_from in above}):
+        cause = touched_or_bad & _below(model, f, depth=12)
+        why = f"#{min(cause)}" if cause else "a malformed entity"
+        problems.append(StepProblem(name, f, "affected", f"the edge(s) OCCT added to face #{f}"
+                                    f" (which holds {why}, which is malformed) may differ"))
     return kept
+
+
+def _same_twice(model: StepModel) -> set[int]:
+    """The ids defined twice by the same statement (a duplicated line): nothing is changed."""
+    out = set()
+    for eid, start, end in model.duplicates:
+        e = model.entities.get(eid)
+        if e is not None and re.sub(r"\s+", "", model.text[start:end]) \
+                == re.sub(r"\s+", "", model.text[e.start:e.end]):
+            out.add(eid)
+    return out
+
+
+def _without_unknown(name: str, model: StepModel, recs: list[StepCurve],
+                     problems: list[StepProblem]) -> list[StepCurve]:
+    """In a file with problems, the curves OCCT made that no entity of the scan accounts for
+    (OCCT's parser also reads past what the scan could not: an unterminated string) are not
+    vouched for: left out, and said."""
+    on_edges = {ref.curve for ref in edge_curves(model).values()}
+
+    def known(r: StepCurve) -> bool:
+        if r.edge_entity in model.entities or r.made_from in model.entities:
+            return True  # (an edge of the curve no EDGE_CURVE of the file accounts for: not)
+        return r.entity in model.entities and r.entity not in on_edges
+
+    unknown = [r for r in recs if not known(r)]
+    if not unknown:
+        return recs
+    problems.append(StepProblem(name, None, "transfer", f"left out: {len(unknown)} curve(s)"
+                                " OpenCASCADE built that match no entity the scan could read"
+                                " (the file has problems)"))
+    return [r for r in recs if known(r)]
 
 
 def _name_the_missing(name: str, model: StepModel, recs: list[StepCurve], bad: dict[int, str],
@@ -329,6 +425,12 @@ def _name_the_missing(name: str, model: StepModel, recs: list[StepCurve], bad: d
     """In a file with problems: each 3-D B-spline curve entity that gave no curve and that no
     problem names yet (what used it may be the corrupted reference) becomes a problem."""
     named = {p.entity for p in problems} | set(bad) | {r.entity for r in recs}
+    if not recs:  # nothing came through: neither did any face (nor a seam OCCT adds to one)
+        for e in model.entities.values():
+            if e.id not in named and any(t in e.parts for t in FACES):
+                problems.append(StepProblem(name, e.id, "transfer", f"{e.types[0]} did not come"
+                                            " through OCCT's transfer (nothing did)",
+                                            model.line_of(e.start)))
     for e in model.entities.values():
         if e.id in named or not e.is_bspline_curve():
             continue
@@ -342,6 +444,29 @@ def _name_the_missing(name: str, model: StepModel, recs: list[StepCurve], bad: d
         problems.append(StepProblem(name, e.id, "transfer", "this B-spline curve gave no curve:"
                                     " nothing in the file uses it, or what used it is"
                                     " malformed", model.line_of(e.start)))
+
+
+def _carriers_above(model: StepModel, eid: int, refs: dict[int, list[int]],
+                    depth: int = 8) -> set[int]:
+    """The entities that carry curve ``eid`` into a face boundary, walked up to the bounded
+    surface (not the sets above it, which hold other faces too)."""
+    out: set[int] = set()
+    frontier = [eid]
+    for _ in range(depth):
+        nxt = []
+        for x in frontier:
+            for u in refs.get(x, ()):
+                if u in out or u not in model.entities:
+                    continue
+                parts = model.entities[u].parts
+                if not _CARRIERS.intersection(parts) or "GEOMETRIC_SET" in parts \
+                        or "GEOMETRIC_CURVE_SET" in parts:
+                    continue
+                out.add(u)
+                if "CURVE_BOUNDED_SURFACE" not in parts:
+                    nxt.append(u)
+        frontier = nxt
+    return out
 
 
 def _below(model: StepModel, eid: int, depth: int = 6) -> set[int]:
@@ -396,9 +521,7 @@ def _occt_read(src: Path, file: Path, model: StepModel, bad: dict[int, str],
             return [], [StepProblem(name, None, "occt", f"OpenCASCADE could not read the file"
                                                         f" ({status.name})")]
         omodel = reader.Model()
-        ids = list(model.entities)
-        if omodel.NbEntities() != len(ids):
-            ids = []  # OCCT saw other records than the scan: no entity ids
+        ids = occt_ids(model, omodel)
         problems += _occt_fails(name, reader, ids)
         if problems and not isolated:
             # the scan passed, OCCT's parser did not: it keeps nulls for what it could not
@@ -412,7 +535,8 @@ def _occt_read(src: Path, file: Path, model: StepModel, bad: dict[int, str],
             raw = [] if shape.IsNull() else bspline_edges(shape, convert=convert)
         except NonFiniteError as exc:
             return [], problems + [StepProblem(name, None, "value", str(exc))]
-        recs = _named(name, reader, omodel, ids, model, raw, bad, problems)
+        recs = _named(name, reader, omodel, ids, model, raw, bad, problems, shape,
+                      suspect=isolated or file != src or bool(problems))
     finally:
         quiet.close()
     return recs, problems
@@ -428,7 +552,7 @@ def _occt_fails(name: str, reader: Any, ids: list[int]) -> list[StepProblem]:
     while checks.More():
         chk = checks.Value()
         num = checks.Number()
-        eid = ids[num - 1] if 0 < num <= len(ids) else None
+        eid = ids[num - 1] if 0 < num <= len(ids) and ids[num - 1] >= 0 else None
         for i in range(1, chk.NbFails() + 1):
             msg = chk.CFail(i, True)
             out.append(StepProblem(name, eid, "occt", f"OpenCASCADE's parser: {msg}"))
@@ -438,15 +562,18 @@ def _occt_fails(name: str, reader: Any, ids: list[int]) -> list[StepProblem]:
 
 def _named(name: str, reader: Any, omodel: Any, ids: list[int], model: StepModel,
            raw: list[EdgeCurve], bad: dict[int, str],
-           problems: list[StepProblem]) -> list[StepCurve]:
+           problems: list[StepProblem], shape: Any = None,
+           suspect: bool = False) -> list[StepCurve]:
     """The records with their entities; placeholder curves dropped; missing curves reported."""
     from OCP.StepShape import StepShape_EdgeCurve
+    from OCP.TopAbs import TopAbs_FORWARD, TopAbs_REVERSED
     from OCP.TopLoc import TopLoc_Location
 
     edges = edge_curves(model)
     own = owners(model)
-    keys = _entity_curves(omodel, ids, model) if ids else {}
-    loose = _scan_curves(model, bad)
+    set_curves_ = set_curves(model)
+    keys = entity_curves(omodel, ids, model) if ids else {}
+    loose = scan_curves(model, bad)
     refs = model.referrers()
     tr = reader.WS().TransferReader()
     # OCP's handles compare and hash by the object they hold (Model.Number answers 0)
@@ -454,6 +581,7 @@ def _named(name: str, reader: Any, omodel: Any, ids: list[int], model: StepModel
                   if eid in edges}
     out = []
     seen: set[int] = set()
+    faces = FaceFinder(model, omodel, ids, tr, shape) if ids and shape is not None else None
     for rec in raw:
         edge_id = None
         if edge_index:
@@ -464,30 +592,55 @@ def _named(name: str, reader: Any, omodel: Any, ids: list[int], model: StepModel
                 edge_id = edge_index.get(ent)
         ref = edges.get(edge_id) if edge_id is not None else None
         eid: int | None = None
+        made_from: int | None = None
+        note: str | None = None
         if rec.converted:
-            pass
+            if ref is not None and ref.curve in model.entities:
+                made_from = ref.curve
+                note = f"converted from #{ref.curve} {model.entities[ref.curve].types[0]}"
         elif ref is not None and ref.curve in model.entities \
                 and model.entities[ref.curve].is_bspline_curve():
             eid = ref.curve  # the EDGE_CURVE says which entity its curve is
         else:
-            same = _match(rec.curve, keys) or _match_loose(rec.curve, loose)
+            same = match(rec.curve, keys) or match_loose(rec.curve, loose)
             seen.update(same)
             eid = same[0] if same else None
         if eid in bad or (ref is not None and ref.curve in bad):
             continue  # the placeholder of a bad entity
+        if edge_id is None and faces is not None and (eid is None or eid not in set_curves_):
+            # an edge OCCT's healing made or rebuilt: name it by the faces it bounds
+            edge_id, made, why = faces.account(rec, eid, edges)
+            ref = edges.get(edge_id) if edge_id is not None else None
+            if eid is None and not rec.converted:
+                made_from = made
+            note = why
         if eid is not None:
             seen.add(eid)
         owner = own.get(edge_id) if edge_id is not None else None
-        via = None
-        if ref is not None and ref.via:
+        if owner is None and made_from is not None and faces is not None \
+                and made_from in model.entities:  # a seam OCCT added: the face's solid
+            owner = next((own[e] for e in sorted(faces.edges_in(made_from)) if e in own), None)
+        via = note
+        if via is None and ref is not None and ref.via:
             via = " > ".join(ref.via)
-        elif eid is not None and edge_id is None:
+        elif via is None and eid is not None and edge_id is None:
             via = _via(model, eid, refs)
-        out.append(StepCurve(rec.curve, rec.edge, rec.first, rec.last, rec.reversed,
+        edge, reversed_ = rec.edge, rec.reversed
+        if ref is not None and ref.same_sense is not None and note is None:
+            reversed_ = not ref.same_sense  # (not the orientation of its first face's use)
+            if edge is not None:
+                edge = edge.Oriented(TopAbs_REVERSED if reversed_ else TopAbs_FORWARD)
+        out.append(StepCurve(rec.curve, edge, rec.first, rec.last, reversed_,
                              rec.converted, eid, edge_id,
                              None if ref is None else ref.same_sense,
                              None if owner is None else owner.solid,
-                             None if owner is None else owner.product, name, via))
+                             None if owner is None else owner.product, name, via, made_from))
+    if suspect and faces is not None:  # (what OCCT adds to a face, e.g. a seam, is lost too)
+        for f in faces.missing():
+            if any(t in model.entities[f].parts for t in FACES):
+                problems.append(StepProblem(name, f, "transfer", f"{model.entities[f].types[0]}"
+                                            " did not come through OCCT's transfer",
+                                            model.line_of(model.entities[f].start)))
     expected: dict[int, str] = {}
     for ref in edges.values():
         if any(v.endswith(" PCURVE") for v in ref.via):
@@ -504,109 +657,6 @@ def _named(name: str, reader: Any, omodel: Any, ids: list[int], model: StepModel
         problems.append(StepProblem(name, c, "transfer", f"the B-spline curve of {user} did not"
                                     " come through OCCT's transfer", model.line_of(e.start)))
     return out
-
-
-_CurveKey = tuple[int, bytes, bytes, int, bool]
-
-
-def _curve_key(c: BSplineCurve) -> _CurveKey:
-    w = b"" if c.weights is None else np.asarray(c.weights).tobytes()
-    return (c.degree, np.asarray(c.knots).tobytes(), w, c.n_control, c.is_periodic)
-
-
-def _entity_curves(omodel: Any, ids: list[int], model: StepModel
-                   ) -> dict[_CurveKey, list[tuple[int, np.ndarray]]]:
-    """What OCCT makes of each good 3-D B-spline curve entity, by knots and weights
-    (``StepToGeom::MakeBSplineCurve`` crashes on 2-D ones: only 3-D entities go in)."""
-    from OCP.StepGeom import (
-        StepGeom_BSplineCurveWithKnots,
-        StepGeom_BSplineCurveWithKnotsAndRationalBSplineCurve,
-    )
-    from OCP.StepToGeom import StepToGeom
-
-    from .occ import _from_geom
-
-    out: dict[_CurveKey, list[tuple[int, np.ndarray]]] = {}
-    for i, eid in enumerate(ids, start=1):
-        e = model.entities.get(eid)  # (a bad entity is a placeholder in this model)
-        if e is None or not e.is_bspline_curve():
-            continue
-        try:
-            if bspline_data(model, e).dim != 3:
-                continue
-        except ValueError:
-            continue
-        ent = omodel.Value(i)
-        if not isinstance(ent, (StepGeom_BSplineCurveWithKnots,
-                                StepGeom_BSplineCurveWithKnotsAndRationalBSplineCurve)):
-            continue  # (it crashes on the other subtypes)
-        try:
-            geom = StepToGeom.MakeBSplineCurve_s(ent)
-            if geom is None:
-                continue
-            c = _from_geom(geom, None)
-        except (SplineError, RuntimeError, ValueError, TypeError):
-            continue
-        out.setdefault(_curve_key(c), []).append((eid, np.asarray(c.control_points)))
-    return out
-
-
-_LooseKey = tuple[int, int, bool]
-
-
-def _scan_curves(model: StepModel, bad: dict[int, str]
-                 ) -> dict[_LooseKey, list[tuple[int, np.ndarray, np.ndarray | None]]]:
-    """Every good 3-D B-spline curve entity of the scan, whatever its subtype (uniform,
-    quasi-uniform and Bezier curves have implied knots, which OCCT fills in its own way):
-    (degree, poles, rational) -> [(id, poles, weights)]."""
-    out: dict[_LooseKey, list[tuple[int, np.ndarray, np.ndarray | None]]] = {}
-    for e in model.entities.values():
-        if e.id in bad or not e.is_bspline_curve():
-            continue
-        try:
-            d = bspline_data(model, e)
-        except ValueError:
-            continue
-        if d.dim != 3:
-            continue
-        w = None if d.weights is None else np.asarray(d.weights, dtype=float)
-        out.setdefault((d.degree, len(d.poles), w is not None), []).append(
-            (e.id, np.asarray(d.poles, dtype=float), w))
-    return out
-
-
-def _match_loose(c: BSplineCurve, loose: dict[_LooseKey, list[tuple[int, np.ndarray,
-                                                                     np.ndarray | None]]]
-                 ) -> list[int]:
-    """The entities whose poles (and weights) are those of ``c``, exactly or up to one scale
-    factor (the file's length unit): for the subtypes :func:`_entity_curves` leaves out."""
-    cands = loose.get((c.degree, c.n_control, c.weights is not None))
-    if not cands:
-        return []
-    pts = np.asarray(c.control_points)
-    w = None if c.weights is None else np.asarray(c.weights)
-    ok = [eid for eid, q, qw in cands
-          if (w is None or (qw is not None and np.allclose(qw / qw[0], w / w[0], rtol=1e-14,
-                                                          atol=0)))
-          and np.array_equal(q, pts)]
-    if ok:
-        return ok
-    found = []
-    for eid, q, qw in cands:
-        if w is not None and (qw is None or not np.allclose(qw / qw[0], w / w[0], rtol=1e-14,
-                                                            atol=0)):
-            continue
-        if _same_up_to_scale(q, pts):
-            found.append(eid)
-    return found
-
-
-def _same_up_to_scale(q: np.ndarray, pts: np.ndarray) -> bool:
-    """``pts`` is ``q`` times one factor (the file's length unit), to rounding."""
-    top, qt = float(np.abs(pts).max()), float(np.abs(q).max())
-    if qt == 0.0 or top == 0.0:
-        return bool(qt == top)
-    return bool(np.allclose(q * (top / qt), pts, rtol=0, atol=1e-12 * top))
 
 
 #: Entities that carry a curve into a face boundary or a set, walked up from the curve.
@@ -635,32 +685,6 @@ def _via(model: StepModel, eid: int, refs: dict[int, list[int]], depth: int = 5)
         if kind in ("CURVE_BOUNDED_SURFACE", "GEOMETRIC_CURVE_SET", "GEOMETRIC_SET"):
             break
     return " < ".join(chain) if chain else None
-
-
-def _shape_of(pts: np.ndarray) -> np.ndarray:
-    d = np.linalg.norm(pts - pts[0], axis=-1)
-    top = float(d.max())
-    return d / top if top > 0 else d
-
-
-def _match(c: BSplineCurve, keys: dict[_CurveKey, list[tuple[int, np.ndarray]]]
-           ) -> list[int]:
-    """The entities whose OCCT curve is ``c`` (up to the file's unit and placement): the
-    first is the record's; several when the file holds the same curve more than once."""
-    cands = keys.get(_curve_key(c))
-    if not cands:
-        return []
-    pts = np.asarray(c.control_points)
-    exact = [eid for eid, q in cands if q.shape == pts.shape and np.array_equal(q, pts)]
-    if exact:
-        return exact
-    scaled = [eid for eid, q in cands if q.shape == pts.shape and _same_up_to_scale(q, pts)]
-    if scaled:
-        return scaled
-    sig = _shape_of(pts)
-    errs = [float(np.abs(_shape_of(q) - sig).max()) if q.shape == pts.shape else math.inf
-            for _, q in cands]
-    return [eid for (eid, _), e in zip(cands, errs) if e < 1e-9]
 
 
 # -- OCCT in a child process -------------------------------------------------------------

@@ -135,6 +135,8 @@ class StepModel:
     problems: list[Problem] = field(default_factory=list)
     broken: dict[int, tuple[int, int, str]] = field(default_factory=dict)
     """Entities whose statement could not be parsed: id -> (start, end, type name or '')."""
+    duplicates: list[tuple[int, int, int]] = field(default_factory=list)
+    """Second (third, ...) definitions of an id: (id, start, end); the first one counts."""
 
     def line_of(self, offset: int) -> int:
         """The line number of the first non-blank character at or after ``offset``."""
@@ -311,6 +313,7 @@ def _parse_entity(text: str, start: int, end: int, model: StepModel) -> None:
     kind = kw.group(1).upper() if kw else ""
     if eid in model.entities or eid in model.broken:
         model.add(eid, "syntax", f"#{eid} is defined twice", start)
+        model.duplicates.append((eid, start, end))
         return
     tokens = _TOKEN.findall(body)
     refs: list[int] = []
@@ -616,12 +619,12 @@ def repaired_text(model: StepModel, bad: dict[int, str], edits: dict[int, str] |
     section)."""
     edits = {k: v for k, v in (edits or {}).items() if k not in bad}
     extra = list(extra or [])
-    if not bad and not model.broken and not edits and not extra:
+    if not bad and not model.broken and not edits and not extra and not model.duplicates:
         return model.text, set()
     refs = model.referrers()
     drop = {eid for eid in model.broken if eid not in bad
             and all(r in bad for r in refs.get(eid, []))}
-    if not bad and not drop and not edits and not extra:
+    if not bad and not drop and not edits and not extra and not model.duplicates:
         return model.text, set()
     next_id = max([*model.entities, *model.broken, next_id - 1, 0]) + 1
     spans = []
@@ -629,12 +632,14 @@ def repaired_text(model: StepModel, bad: dict[int, str], edits: dict[int, str] |
         e = model.entities.get(eid)
         span = (e.start, e.end) if e is not None else model.broken[eid][:2]
         spans.append((span[0], span[1], eid))
+    # a second definition of an id goes (OCCT would keep one of the two, unsaid which)
+    spans += [(start, end, -1) for _, start, end in model.duplicates]
     pieces = []
     pos = 0
     for start, end, eid in sorted(spans):
         pieces.append(model.text[pos:start])
         pos = end
-        if eid in drop:
+        if eid in drop or eid < 0:
             continue
         if eid in edits:
             if edits[eid]:
@@ -654,4 +659,4 @@ def repaired_text(model: StepModel, bad: dict[int, str], edits: dict[int, str] |
     at = m.start() if m is not None else len(tail)
     added = "".join(x + "\n" for x in extra)
     pieces.append(tail[:at] + "\n" + added + tail[at:])
-    return "".join(pieces), set(bad) | drop | set(edits)
+    return "".join(pieces), set(bad) | drop | set(edits) | {d[0] for d in model.duplicates}

@@ -39,7 +39,7 @@ from typing import Any
 
 from .step_syntax import DERIVED, Entity, Problem, Ref, StepModel, Typed
 
-__all__ = ["SUPERTYPES", "ATTRIBUTES", "SELECTS", "TypeProblem", "check_types", "allowed",
+__all__ = ["SUPERTYPES", "ATTRIBUTES", "SELECTS", "CLOSED", "TypeProblem", "check_types", "allowed",
            "attributes_of"]
 
 #: Entity type -> its direct supertypes (only the types whose references are checked and
@@ -262,6 +262,15 @@ SELECTS: dict[str, tuple[str, ...]] = {
 }
 
 
+#: Attribute types whose every subtype is in :data:`SUPERTYPES` (AP203/AP214/AP242 add none):
+#: a reference of such a type to an entity of a type this table does not know (a
+#: presentation layer where a direction belongs) is wrong too.  Open ones (``CURVE``,
+#: ``SURFACE``, ``REPRESENTATION_ITEM``, ...) leave unknown types to OCCT's parser.
+CLOSED = frozenset({"CARTESIAN_POINT", "DIRECTION", "VECTOR", "AXIS1_PLACEMENT",
+                    "AXIS2_PLACEMENT_3D", "axis2_placement", "VERTEX", "EDGE", "ORIENTED_EDGE",
+                    "LOOP", "FACE_BOUND", "COMPOSITE_CURVE_SEGMENT", "CLOSED_SHELL"})
+
+
 @cache
 def _ancestors(name: str) -> frozenset[str]:
     out = {name}
@@ -481,7 +490,7 @@ def _check_value(model: StepModel, v: Any, kind: str, optional: bool) -> str | N
     parts = target.types
     if any(p in allowed(kind) for p in parts):
         return None
-    if not all(p in SUPERTYPES for p in parts):
+    if not all(p in SUPERTYPES for p in parts) and kind not in CLOSED:
         return None  # a type this table does not know: left to OCCT's parser
     what = parts[0] if len(parts) == 1 else "(" + " ".join(parts) + ")"
     return f"is #{target.id}, {_article(what, upper=True)}, not {_article(kind)}"

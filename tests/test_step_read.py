@@ -146,7 +146,12 @@ def test_corruptions_of_a_corpus_file(step_corpus: list[Path], tmp_path: Path) -
         msg = str(info.value)
         assert "#1144" in msg and str(path) in msg and says in msg, (name, msg)
         res = step.read_step(path, errors="collect")
-        assert [p.entity for p in res.problems] == [1144], (name, res.problems)
+        assert [p.entity for p in res.problems if p.kind != "affected"] == [1144], \
+            (name, res.problems)
+        # the other curves of the faces #1144 bounds are named (OCCT heals those faces),
+        # and still come back
+        affected = [p for p in res.problems if p.kind == "affected"]
+        assert affected and all("#1144" in p.reason and p.entity in good for p in affected)
         assert not res.isolated
         back = {r.entity: r.curve for r in res.curves}
         assert set(back) == set(good) - {1144}, name

@@ -101,7 +101,8 @@ for path in paths:
     same = [k for k, r in back.items() if k in clean and r.curve == clean[k].curve
             and r.first == clean[k].first and r.last == clean[k].last]
     lost = [k for k in clean if k not in same and not (set(x for x in k if x) & named)]
-    extra = [k for k in back if k not in clean]
+    extra = [k for k, r in back.items() if k not in clean
+             and not (r.made_from is not None and r.made_from in named)]
     out.append([raised, [p.entity for p in col.problems], lost, extra, len(same)])
 print(json.dumps(out))
 """

@@ -71,11 +71,13 @@ def _curve_entry(i: int, recs: list[Any]) -> dict[str, Any]:
     edges = [{"edge": r.edge_entity, "first": r.first, "last": r.last,
               "same_sense": r.same_sense, "reversed": r.reversed,
               "via": getattr(r, "via", None)} for r in recs]
+    made = getattr(rec, "made_from", None)
     label = (f"#{rec.entity}" if rec.entity is not None else
              f"edge #{rec.edge_entity}" if rec.edge_entity is not None else
+             f"curve {i} (made by OCCT's reader from #{made})" if made is not None else
              f"curve {i} (made by OCCT's reader)")
     entry: dict[str, Any] = {
-        "index": i, "entity": rec.entity, "label": label, "edges": edges,
+        "index": i, "entity": rec.entity, "made_from": made, "label": label, "edges": edges,
         "solid": rec.solid, "product": rec.product, "in_file": rec.entity is not None,
         "degree": c.degree, "poles": int(len(c.periodic_control_points)),
         "knots": [float(x) for x in distinct], "multiplicities": [int(m) for m in mults],
@@ -86,7 +88,8 @@ def _curve_entry(i: int, recs: list[Any]) -> dict[str, Any]:
         if rec.entity is None:  # e.g. a line OCCT's healing turned into a B-spline
             q = {"status": "n/a", "errors": [], "warnings": [], "range": list(c.domain),
                  "knot_continuity": [],
-                 "note": "made by OCCT's reader: no B-spline curve entity of the file"}
+                 "note": "made by OCCT's reader: no B-spline curve entity of the file"
+                         + (f" ({getattr(rec, 'via', None)})" if made is not None else "")}
         else:
             q = file_quality(c, edges)
     except Exception as exc:  # a finding about this curve, the others go on

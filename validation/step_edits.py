@@ -92,7 +92,9 @@ def generate(text: str, n: int, seed: int, kinds: tuple[str, ...] = KINDS
 
 
 def _key(rec: Any) -> str:
-    return f"{rec.entity}/{rec.edge_entity}/{rec.first!r}/{rec.last!r}"
+    """entity / EDGE_CURVE / made-from entity / range: what names a record in the file."""
+    made = getattr(rec, "made_from", None)
+    return f"{rec.entity}/{rec.edge_entity}/{made}/{rec.first!r}/{rec.last!r}"
 
 
 def _print(rec: Any) -> str:
@@ -102,20 +104,50 @@ def _print(rec: Any) -> str:
     h = hashlib.sha1()
     for a in (c.knots, c.control_points, c.weights if c.weights is not None else []):
         h.update(np.ascontiguousarray(a, dtype=float).tobytes())
-    h.update(f"{c.degree}/{c.is_periodic}/{rec.reversed}".encode())
+    h.update(f"{c.degree}/{c.is_periodic}/{rec.reversed}/{rec.same_sense}".encode())
     return h.hexdigest()
 
 
-def fingerprints(recs: list[Any]) -> dict[str, str]:
-    """Each record's key (entity, edge, range) -> a digest of its curve's exact data."""
-    return {_key(r): _print(r) for r in recs}
+def fingerprints(recs: list[Any]) -> dict[str, list[str]]:
+    """Each record's key (entity, edge, made-from entity, range) -> the sorted digests of the
+    exact data (knots, poles, weights, degree, form, orientation) of the records with it."""
+    out: dict[str, list[str]] = {}
+    for r in recs:
+        out.setdefault(_key(r), []).append(_print(r))
+    return {k: sorted(v) for k, v in out.items()}
 
 
-def _judge(path: Path, clean: dict[str, str], entity: int | None) -> dict[str, Any]:
+def _ids(key: str) -> set[int]:
+    return {int(x) for x in key.split("/")[:3] if x != "None"}
+
+
+def compare(clean: dict[str, list[str]], got: dict[str, list[str]], named: set[int],
+            defined: set[int]) -> dict[str, list[str]]:
+    """Each record of the clean read missing or different in ``got``, and each record of
+    ``got`` the clean read does not have, sorted by what accounts for it: ``named`` (a problem
+    names its curve entity, its EDGE_CURVE or the entity it was made from), ``absent`` (none
+    of those entities is in the edited file any more: cut off or deleted) or ``lost`` (no
+    problem names it: a silent loss)."""
+    out: dict[str, list[str]] = {"named": [], "absent": [], "lost": []}
+    for key in sorted(clean.keys() | got.keys()):
+        if clean.get(key) == got.get(key):
+            continue
+        ids = _ids(key)
+        if ids & named:
+            out["named"].append(key)
+        elif key in clean and ids and not ids & defined:
+            out["absent"].append(key)
+        else:
+            out["lost"].append(key)
+    return out
+
+
+def _judge(path: Path, clean: dict[str, list[str]], entity: int | None) -> dict[str, Any]:
     """One ``errors="collect"`` read: ``read_step(path)`` raises exactly when it lists
     problems, with the message :func:`splinecad.step_read._fail` makes of them."""
     from splinecad import step
     from splinecad.step_read import _fail
+    from splinecad.step_syntax import scan
 
     out: dict[str, Any] = {}
     col = step.read_step(path, errors="collect")
@@ -123,20 +155,18 @@ def _judge(path: Path, clean: dict[str, str], entity: int | None) -> dict[str, A
     out["raised"] = str(_fail(path, col.problems)) if col.problems else ""
     out["read"] = got == clean
     named = {p.entity for p in col.problems if p.entity is not None}
-    lost = []
-    for key, digest in clean.items():
-        if got.get(key) == digest:
-            continue
-        ent, edge = key.split("/")[:2]
-        if not ({int(x) for x in (ent, edge) if x != "None"} & named):
-            lost.append(key)
-    out["lost"] = lost
+    model = scan(path.read_bytes())
+    diff = compare(clean, got, named, set(model.entities) | set(model.broken))
+    out["lost"] = diff["lost"]
+    out["named"] = len(diff["named"])
+    out["absent"] = len(diff["absent"])
     out["problems"] = len(col.problems)
+    out["entities"] = sorted(named)
     out["first"] = col.problems[0].entity if col.problems else None
     return out
 
 
-def _in_child(path: Path, clean: dict[str, str], entity: int | None,
+def _in_child(path: Path, clean: dict[str, list[str]], entity: int | None,
               timeout: float) -> dict[str, Any]:
     r, w = os.pipe()
     pid = os.fork()
@@ -183,7 +213,7 @@ def classify(res: dict[str, Any], path: Path, entity: int | None) -> str:
         return "escaped"
     if res["raised"]:
         msg = res["raised"]
-        if str(path) not in msg or (entity is not None and f"#{entity}" not in msg):
+        if str(path) not in msg or (entity is not None and entity not in res["entities"]):
             return "unnamed-error"
         return "error"
     return "equal" if res.get("read") else "changed"
@@ -195,6 +225,7 @@ def run_edits(files: list[Path], n: int, seed: int = 1, timeout: float = 120.0,
     """``n`` edits spread over ``files``, each judged in a forked child; one row per edit."""
     from splinecad import step
 
+    own = folder is None
     folder = Path(folder or tempfile.mkdtemp(prefix="splinecad-edits-"))
     folder.mkdir(parents=True, exist_ok=True)
     rows: list[dict[str, Any]] = []
@@ -211,10 +242,13 @@ def run_edits(files: list[Path], n: int, seed: int = 1, timeout: float = 120.0,
             outcome = classify(res, path, entity)
             rows.append({"file": f.name, "edit": name, "kind": "retype" if entity is not None
                          else _kind_of(name), "entity": entity, "outcome": outcome,
-                         "lost": res.get("lost", []), "first_problem": res.get("first")})
+                         "lost": res.get("lost", []), "named": res.get("named", 0),
+                         "absent": res.get("absent", 0), "first_problem": res.get("first")})
             if progress and sys.stderr.isatty():
                 print(f"\r{len(rows)}/{n} {f.name}", end="", file=sys.stderr)
             path.unlink()
+    if own:
+        folder.rmdir()
     return rows
 
 
@@ -240,6 +274,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"\n{len(rows)} edits over {len(files)} files in {wall:.0f} s: "
           + ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
           + f"; collect lost an unnamed curve in {lost}")
+    print(f"  collect-mode records missing or changed: named by a problem"
+          f" {sum(r['named'] for r in rows)}, absent from the edited file"
+          f" {sum(r['absent'] for r in rows)}, unnamed {sum(len(r['lost']) for r in rows)}")
     for (kind, outcome), v in sorted(by_kind.items()):
         print(f"  {kind:8s} {outcome:14s} {v}")
     if args.json:
