@@ -20,6 +20,7 @@ import subprocess
 import sys
 import textwrap
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -334,3 +335,98 @@ def test_face_boundary_curves_are_named(step_corpus: list[Path]) -> None:
         assert re.fullmatch(r"#\d+ (SURFACE_CURVE|TRIMMED_CURVE|GEOMETRIC_CURVE_SET)", first), r.via
         user = model.entities[int(first.split()[0][1:])]
         assert r.entity in user.refs
+
+
+# -- every record names where it comes from -----------------------------------------------
+_CLOSED_SURFACES = {"CYLINDRICAL_SURFACE", "CONICAL_SURFACE", "SPHERICAL_SURFACE",
+                    "TOROIDAL_SURFACE", "SURFACE_OF_REVOLUTION", "B_SPLINE_SURFACE_WITH_KNOTS",
+                    "DEGENERATE_TOROIDAL_SURFACE"}
+
+
+def test_every_record_names_its_entity(step_corpus: list[Path]) -> None:
+    """Each record names its B-spline curve entity, or (a curve OCCT made: the seam its
+    healing adds to a face on a closed surface, 44 degree-1 lines in the piattello file) the
+    face it was made on, with the surface and how, in ``via``; an edge OCCT split names
+    its EDGE_CURVE."""
+    made = 0
+    for path in step_corpus:
+        model = scan(path.read_bytes())
+        res = step.read_step(path, errors="collect", periodic=False)
+        assert res.problems == [], path.name
+        for r in res.curves:
+            assert r.entity is not None or r.made_from is not None, (path.name, r)
+            if r.made_from is None:
+                continue
+            made += 1
+            face = model.entities[r.made_from]
+            assert {"ADVANCED_FACE", "FACE_SURFACE"} & set(face.parts), (path.name, r)
+            assert r.via is not None and f"#{r.made_from} " in r.via, r.via
+            if r.via.startswith("a seam"):
+                surf = next(model.entities[x] for x in face.refs
+                            if model.entities[x].types[0] in _CLOSED_SURFACES)
+                assert f"#{surf.id} {surf.types[0]}" in r.via, r.via
+                assert r.solid is not None, r
+            if r.edge_entity is not None:
+                assert r.edge_entity in model.entities
+    assert made >= 44 or not any(p.name.startswith("occt__bug27453") for p in step_corpus)
+
+
+def test_converted_records_name_their_entity(step_corpus: list[Path]) -> None:
+    src = next((p for p in step_corpus if p.name == "occt-screw.step"), None)
+    if src is None:
+        pytest.skip("occt-screw.step not in the corpus")
+    model = scan(src.read_bytes())
+    res = step.read_step(src, errors="collect", convert=True)
+    conv = [r for r in res.curves if r.converted]
+    assert conv and res.problems == []
+    for r in conv:
+        assert r.entity is None and r.made_from is not None and r.edge_entity is not None
+        kind = model.entities[r.made_from].types[0]
+        assert not model.entities[r.made_from].is_bspline_curve()
+        assert r.via == f"converted from #{r.made_from} {kind}"
+
+
+# -- corruptions OCCT's parser reads differently from the scan ---------------------------
+def _compare(src: Path, edited: Path) -> tuple[Any, dict[str, list[str]]]:
+    from splinecad.validation.step_edits import compare, fingerprints
+
+    clean = fingerprints(step.read_step(src))
+    col = step.read_step(edited, errors="collect")
+    model = scan(edited.read_bytes())
+    named = {p.entity for p in col.problems if p.entity is not None}
+    return col, compare(clean, fingerprints(col.curves), named,
+                        set(model.entities) | set(model.broken))
+
+
+def test_statements_merged_or_defined_twice_lose_no_unnamed_curve(step_corpus: list[Path],
+                                                                   tmp_path: Path) -> None:
+    """A ';' turned into ',' merges two statements for the scan while OCCT's parser reads
+    both; an id defined twice with other values: OCCT's entities no longer line up with the
+    file's by position.  Each gives a StepFileError naming the entity; with
+    errors='collect' every record (curve, EDGE_CURVE, range, bit for bit) of the clean file
+    comes back or is named."""
+    src = next((p for p in step_corpus if p.name == "occt-screw.step"), None)
+    if src is None:
+        pytest.skip("occt-screw.step not in the corpus")
+    text = src.read_text(encoding="latin-1")
+    model = scan(text)
+    pts = [e for e in model.entities.values() if e.types == ("CARTESIAN_POINT",)]
+    merged = pts[len(pts) // 2]
+    end = merged.end - 1
+    assert text[end] == ";"
+    twice = pts[len(pts) // 3]
+    stmt = text[twice.start:twice.end]
+    other = re.sub(r"\(([^()]*)\)\s*\)\s*;$", "(1.5,2.5,3.5));", stmt.strip())
+    assert other != stmt.strip()
+    cases = {merged.id: text[:end] + "," + text[end + 1:],
+             twice.id: text[:twice.end] + "\n" + other + text[twice.end:]}
+    for eid, body in cases.items():
+        path = tmp_path / f"e{eid}.step"
+        path.write_text(body, encoding="latin-1")
+        with pytest.raises(StepFileError, match=f"#{eid}"):
+            step.read_step(path)
+        col, diff = _compare(src, path)
+        assert eid in {p.entity for p in col.problems}
+        assert diff["lost"] == [], (eid, diff["lost"][:5], col.problems[:5])
+        kept = [r for r in col.curves if r.edge_entity is not None]
+        assert kept, eid  # the records keep their EDGE_CURVE ids

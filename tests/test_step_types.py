@@ -246,3 +246,17 @@ def test_occt_parser_failure_never_reaches_the_transfer(tmp_path: Path) -> None:
     res = step.read_step(path, errors="collect")
     assert res.isolated and res.problems[0].entity == user
     assert [r.curve.degree for r in res.curves] == [3]
+
+
+def test_unknown_type_where_a_closed_type_belongs() -> None:
+    """A VECTOR whose orientation is a PRESENTATION_LAYER_ASSIGNMENT (a type this table does
+    not know) killed OCCT's transfer (SIGSEGV, generated retyping of the Voron file): every
+    subtype of a direction is known, so it is reported; an unknown type where a curve
+    belongs (an open type: newer APs add curves) is still left to OCCT."""
+    m = _scan("#1=CARTESIAN_POINT('',(0.,0.,0.));#2=PRESENTATION_LAYER_ASSIGNMENT('','',(#1));"
+              "#3=VECTOR('',#2,1.);#4=LINE('',#1,#3);#5=VERTEX_POINT('',#1);"
+              "#6=FOO_CURVE('',#1);#7=EDGE_CURVE('',#5,#5,#6,.T.);#8=VERTEX_POINT('',#2);")
+    got = sorted((p.entity, p.reason) for p in check_types(m))
+    assert got == [
+        (3, "VECTOR: orientation is #2, a PRESENTATION_LAYER_ASSIGNMENT, not a direction"),
+    ], got

@@ -18,8 +18,12 @@ seconds.  Outcomes (:func:`run_edits`):
 ``crash``, ``hang``, ``escaped``
     the child died, did not answer in time, or raised something else: always failures;
 ``lost``
-    with ``errors="collect"`` a curve of the unedited file is missing or different and no
-    problem names its entity or edge.
+    with ``errors="collect"`` a record of the unedited file is missing or different (its
+    curve's knots, poles, weights, degree, form, its orientation, its ``EDGE_CURVE`` or its
+    range, compared bit for bit), or a record appears that the unedited file does not give,
+    and no problem names its curve entity, its ``EDGE_CURVE`` or the entity OCCT made it
+    from (:func:`compare`).  Records whose entities are all gone from the edited file (cut
+    off by a truncation, a deleted line) are counted apart as ``absent``.
 
 Run a large set: ``python -m splinecad.validation.step_edits --edits 400 [FILES]``
 (default: the shared corpus).
@@ -38,6 +42,7 @@ import sys
 import tempfile
 import time
 from collections import Counter
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -221,8 +226,12 @@ def classify(res: dict[str, Any], path: Path, entity: int | None) -> str:
 
 def run_edits(files: list[Path], n: int, seed: int = 1, timeout: float = 120.0,
               folder: Path | None = None, kinds: tuple[str, ...] = KINDS,
-              progress: bool = False) -> list[dict[str, Any]]:
-    """``n`` edits spread over ``files``, each judged in a forked child; one row per edit."""
+              progress: bool = False,
+              on_row: Callable[[list[dict[str, Any]]], None] | None = None
+              ) -> list[dict[str, Any]]:
+    """``n`` edits spread over ``files``, each judged in a forked child; one row per edit.
+    The files take turns (edit k of every file, then edit k + 1), so that a run stopped
+    early has covered every file; ``on_row(rows)`` is called after each edit."""
     from splinecad import step
 
     own = folder is None
@@ -230,12 +239,16 @@ def run_edits(files: list[Path], n: int, seed: int = 1, timeout: float = 120.0,
     folder.mkdir(parents=True, exist_ok=True)
     rows: list[dict[str, Any]] = []
     per = [n // len(files) + (1 if i < n % len(files) else 0) for i in range(len(files))]
+    plans = []
     for f, count in zip(files, per):
-        if not count:
-            continue
-        text = f.read_text(encoding="latin-1")
-        clean = fingerprints(step.read_step(f))
-        for k, (name, body, entity) in enumerate(generate(text, count, seed, kinds)):
+        if count:
+            text = f.read_text(encoding="latin-1")
+            plans.append((f, fingerprints(step.read_step(f)), generate(text, count, seed, kinds)))
+    for k in range(max(per, default=0)):
+        for f, clean, edits in plans:
+            if k >= len(edits):
+                continue
+            name, body, entity = edits[k]
             path = folder / f"{f.stem}-{k}{f.suffix}"
             path.write_text(body, encoding="latin-1")
             res = _in_child(path, clean, entity, timeout)
@@ -247,6 +260,8 @@ def run_edits(files: list[Path], n: int, seed: int = 1, timeout: float = 120.0,
             if progress and sys.stderr.isatty():
                 print(f"\r{len(rows)}/{n} {f.name}", end="", file=sys.stderr)
             path.unlink()
+            if on_row is not None:
+                on_row(rows)
     if own:
         folder.rmdir()
     return rows
@@ -266,7 +281,14 @@ def main(argv: list[str] | None = None) -> int:
         p for p in (Path(__file__).resolve().parents[2] / "shared" / "corpus" / "step").glob("*")
         if p.suffix.lower() in (".step", ".stp"))
     t0 = time.perf_counter()
-    rows = run_edits(files, args.edits, args.seed, args.timeout, progress=True)
+
+    def save(rows: list[dict[str, Any]]) -> None:  # (a run stopped early keeps its rows)
+        if args.json and (len(rows) % 5 == 0 or len(rows) == args.edits):
+            tmp = args.json.with_suffix(".part")
+            tmp.write_text(json.dumps(rows, indent=1))
+            tmp.replace(args.json)
+
+    rows = run_edits(files, args.edits, args.seed, args.timeout, progress=True, on_row=save)
     wall = time.perf_counter() - t0
     counts = Counter(r["outcome"] for r in rows)
     by_kind = Counter((r["kind"], r["outcome"]) for r in rows)
