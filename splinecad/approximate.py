@@ -10,8 +10,12 @@ fractional positions in the parameter sequence (``j * m / spans``), so that
 evenly spread parameters give uniform knots.  Each fit is followed by
 parameter correction (Hoschek's intrinsic parametrization): every point's
 parameter moves to its foot point on the curve (Newton on
-``C'(u) . (C(u) - Q) = 0``) and the curve is fitted again, while the largest
-distance keeps falling.
+``C'(u) . (C(u) - Q) = 0``) and the curve is fitted again.  That alternation
+converges linearly, often slowly (points sliding along the curve by the same
+small move round after round): while a round's move points the way of the
+previous one the parameters are extrapolated along it (the step doubles, up
+to 64 moves), and a fit goes on while its rate of decrease would reach
+``tol`` within the rounds left.
 
 The deviation of a fit is the largest distance from a point to the curve,
 measured at the point's foot parameter: an upper bound of its distance to the
@@ -19,7 +23,16 @@ curve's closest point.  The number of control points is searched upwards
 (one at a time below 20, then by at least 10 % and at most double, guided by
 the error's decay ``h^(degree + 1)``) until the deviation is within ``tol``,
 then bisected down to the smallest count in the last step that stays within
-it.  The result is the fit with that count.
+it; a second route starts from half that count and inserts knots in the
+spans where the error is largest.  Finally every interior knot that can go
+is removed: knots are tried from the least needed (the smallest distance in
+their two spans), several non-adjacent ones at a time, each trial a fit on
+the remaining knots with parameter correction started from the current foot
+points, accepted when it stays within ``tol``.  The knot placement thus
+follows the error, as OCCT's knot increase does, and ends with no knot that
+can be removed alone; on the benchmark's 48 inputs and the battery's cases it
+uses no more control points than OCCT's ``GeomAPI_PointsToBSpline`` at the
+same tolerance (``benchmarks/bench_fitting.py``).
 
 Examples
 --------
@@ -62,8 +75,13 @@ FloatArray = NDArray[np.float64]
 #: placement can find, e.g. uniform ones, are found exactly).
 _STEP_ONE_BELOW = 20
 _EPS = float(np.finfo(float).eps)
-#: Rounds of parameter correction per count at most.
-_CORRECTIONS = 8
+#: Rounds of parameter correction per fit at most (it converges linearly: a fit
+#: goes on only while its rate would reach tol within them).
+_CORRECTIONS = 40
+#: Rounds of parameter correction of a knot-removal trial (started from the foot points).
+_TRIAL_ROUNDS = 12
+#: The largest extrapolation of a steady parameter drift (in foot-point moves).
+_MAX_BOOST = 64.0
 
 
 @dataclass
@@ -334,27 +352,72 @@ class _Fitter:
                 break
         return u, dist
 
-    def fit(self, n: int, knots: FloatArray | None = None) -> _Fit | None:
-        """The least-squares fit with n control points (on ``knots``, or placed ones)."""
+    def fit(self, n: int, knots: FloatArray | None = None, u: FloatArray | None = None,
+            rounds: int = _CORRECTIONS) -> _Fit | None:
+        """The least-squares fit with n control points (on ``knots``, or placed ones).
+
+        ``u`` starts the parameter correction (the points' initial parameters
+        by default); at most ``rounds`` fits.
+        """
         knots = self.knots(n) if knots is None else knots
-        u = self.u0[:-1].copy() if self.closed else self.u0.copy()
+        if u is None:
+            u = self.u0[:-1].copy() if self.closed else self.u0.copy()
         best: _Fit | None = None
-        for _ in range(_CORRECTIONS):
+        prev = np.inf
+        stalled = 0
+        boost = 1.0
+        last: FloatArray | None = None
+        for k in range(rounds):
             ctrl = self._solve(knots, u, n)
             if ctrl is None:
                 break
             spline = self._curve(ctrl, knots)
             u_new, dist = self._project(spline, knots, u)
             dev = float(dist.max()) * self.scale
-            if best is not None and not dev < 0.9 * best.deviation:
-                if dev < best.deviation:
-                    best = _Fit(n, ctrl, knots, u_new, dist, dev)
+            if best is None or dev < best.deviation:
+                best = _Fit(n, ctrl, knots, u_new, dist, dev)
+                stalled = 0
+            else:
+                stalled += 1
+            if dev <= self.tol or stalled >= 2:
                 break
-            best = _Fit(n, ctrl, knots, u_new, dist, dev)
-            if dev <= self.tol:
+            # parameter correction converges linearly: go on while the rate of the
+            # last round would reach tol within the rounds left (each up to 64 rounds'
+            # worth while the drift is steady and the step is extrapolated)
+            u, last, boost = self._advance(u, u_new, last, boost, knots)
+            rate = dev / prev
+            left = (rounds - k - 1) * (_MAX_BOOST if boost > 1 else 1.0)
+            if 0.0 < rate < 1.0 and np.log(self.tol / dev) / np.log(rate) > left:
                 break
-            u = u_new
+            prev = dev
         return best
+
+    def _advance(self, u: FloatArray, foot: FloatArray, last: FloatArray | None, boost: float,
+                 knots: FloatArray) -> tuple[FloatArray, FloatArray, float]:
+        """The next parameters: the foot points, or farther along a steady drift.
+
+        Parameter correction converges linearly, slowly where the points slide
+        along the curve round after round (rates of 0.99 are common).  While a
+        round's move points the way of the previous one (cosine above 0.9) the
+        step is doubled, up to 64 times the move; otherwise it is the plain
+        foot-point step.  Only the parameters are extrapolated: every fit is
+        still measured at its own foot points.
+        """
+        move = foot - u
+        if self.closed:
+            period = knots[-1] - knots[0]
+            move = move - period * np.round(move / period)
+        if last is not None:
+            den = float(np.sqrt((move @ move) * (last @ last)))
+            steady = den > 0 and float(move @ last) > 0.9 * den
+            boost = min(2.0 * boost, _MAX_BOOST) if steady else 1.0
+        nxt = u + boost * move
+        if self.closed:
+            nxt = self._wrap(nxt, knots)
+        else:
+            nxt = np.clip(nxt, knots[0], knots[-1])
+            nxt[0], nxt[-1] = knots[0], knots[-1]
+        return nxt, move, boost
 
     def _ok(self, fit: _Fit | None) -> bool:
         return fit is not None and fit.deviation <= self.tol
@@ -403,7 +466,7 @@ class _Fitter:
                 finer = self.refine(start, good.n - 1)
                 if finer is not None:
                     good = finer
-        return good
+        return self.prune(good)
 
     def refine(self, fit: _Fit, limit: int) -> _Fit | None:
         """Insert knots in the spans where the error is largest until within tol.
@@ -443,6 +506,60 @@ class _Fitter:
                 return fit
 
 
+    def prune(self, fit: _Fit) -> _Fit:
+        """Remove every interior knot that can go while the fit stays within tol.
+
+        Knots are tried in the order of the largest distance in their two
+        spans (the least needed first), several non-adjacent ones at a time
+        (the batch doubles after a success and halves after a failure); each
+        trial is the least-squares fit on the remaining knots with parameter
+        correction started from the current foot parameters.  A knot whose
+        single removal fails is kept while the others are tried; when a knot
+        went after one was kept, the kept ones are tried again, until a whole
+        pass keeps every knot: no interior knot of the result can go alone.
+        """
+        p = self.p
+        kept: set[float] = set()
+        batch = 1
+        removed = False   # since the last knot was kept: another pass tries them again
+        while fit.n - 1 >= p + 1:
+            knots = fit.knots
+            br = knots if self.closed else knots[p: fit.n + 1]
+            if br.size <= 2:
+                break
+            span = np.clip(np.searchsorted(br, fit.u, side="right") - 1, 0, br.size - 2)
+            worst = np.zeros(br.size - 1)
+            np.maximum.at(worst, span, fit.dist)
+            score = np.maximum(worst[:-1], worst[1:])       # of br[1:-1]
+            take: list[int] = []
+            for i in np.argsort(score, kind="stable").tolist():
+                if float(br[i + 1]) in kept or i - 1 in take or i + 1 in take:
+                    continue
+                take.append(i)
+                if len(take) == batch:
+                    break
+            if not take:
+                if not removed or not kept:
+                    break
+                kept.clear()
+                removed = False
+                continue
+            first = 1 if self.closed else p + 1
+            trial = self.fit(fit.n - len(take), np.delete(knots, [first + i for i in take]),
+                             fit.u, _TRIAL_ROUNDS)
+            if self._ok(trial):
+                assert trial is not None
+                fit = trial
+                batch *= 2
+                removed = bool(kept)
+            elif len(take) > 1:
+                batch = max(1, len(take) // 2)
+            else:
+                kept.add(float(br[take[0] + 1]))
+                batch = 1
+        return fit
+
+
 def _banded_normal(vals: FloatArray, cols: NDArray[np.intp], rhs: FloatArray, k: int,
                    p: int) -> FloatArray | None:
     """Banded Cholesky of the normal equations (as scipy's ``make_lsq_spline``), if well posed.
@@ -477,7 +594,7 @@ def _general(vals: FloatArray, cols: NDArray[np.intp], rhs: FloatArray,
              k: int) -> FloatArray | None:
     """QR least squares (dense; sparse LU of the augmented system when that is large)."""
     m = vals.shape[0]
-    if m * k <= 4_000_000:
+    if m * k <= 4_000:
         a = np.zeros((m, k))
         np.add.at(a, (np.repeat(np.arange(m), vals.shape[1]), cols.ravel()), vals.ravel())
         x, _, rank, _ = np.linalg.lstsq(a, rhs, rcond=None)

@@ -36,11 +36,14 @@ OCC_APPROX_MAX_DEGREE = 14
 
 
 def occ_approximate_points(points: ArrayLike, *, tol: float, degree: int = 3,
-                    parameters: str | ArrayLike = "chord") -> BSplineCurve:
+                    parameters: str | ArrayLike = "chord",
+                    continuity: int | None = None) -> BSplineCurve:
     """OCCT's ``GeomAPI_PointsToBSpline`` at ``degree`` (min = max) and ``Tol3D = tol``.
 
-    The continuity asked is C2 (C``degree - 1`` below degree 3), as OCCT's
-    default.  ``parameters`` is OCCT's parametrization type
+    The continuity asked is ``continuity`` (0 to 3, at most ``degree - 1``;
+    by default C2, C``degree - 1`` below degree 3, as OCCT's default: at
+    degree 5 and above OCCT's interior knots are then multiple, a larger space
+    per knot than a C``degree - 1`` spline's).  ``parameters`` is OCCT's parametrization type
     (``"chord"``, ``"centripetal"``, ``"uniform"``) or an array of the points'
     parameters.
 
@@ -57,7 +60,7 @@ def occ_approximate_points(points: ArrayLike, *, tol: float, degree: int = 3,
     5
     """
     from OCP.Approx import Approx_Centripetal, Approx_ChordLength, Approx_IsoParametric
-    from OCP.GeomAbs import GeomAbs_C0, GeomAbs_C1, GeomAbs_C2
+    from OCP.GeomAbs import GeomAbs_C0, GeomAbs_C1, GeomAbs_C2, GeomAbs_C3
     from OCP.GeomAPI import GeomAPI_PointsToBSpline
     from OCP.gp import gp_Pnt
     from OCP.TColgp import TColgp_Array1OfPnt
@@ -86,7 +89,16 @@ def occ_approximate_points(points: ArrayLike, *, tol: float, degree: int = 3,
     arr = TColgp_Array1OfPnt(1, n)
     for i, (x, y, z) in enumerate(pts3.tolist()):
         arr.SetValue(i + 1, gp_Pnt(x, y, z))
-    cont = (GeomAbs_C0, GeomAbs_C1, GeomAbs_C2)[min(2, p - 1)]
+    if continuity is None:
+        k = min(2, p - 1)
+    else:
+        if isinstance(continuity, bool) or not isinstance(continuity, (int, np.integer)):
+            raise ParameterError(f"continuity must be an integer, got {continuity!r}")
+        k = int(continuity)
+        if not 0 <= k <= min(3, p - 1):
+            raise ParameterError(f"continuity must be 0 to min(3, degree - 1) ="
+                                 f" {min(3, p - 1)} (OCCT's GeomAbs_C0..C3), got {k}")
+    cont = (GeomAbs_C0, GeomAbs_C1, GeomAbs_C2, GeomAbs_C3)[k]
     if isinstance(parameters, str):
         kinds = {"chord": Approx_ChordLength, "centripetal": Approx_Centripetal,
                  "uniform": Approx_IsoParametric}

@@ -188,3 +188,58 @@ def test_within_tol_with_no_more_control_points_than_occt():
         ref = occ.occ_approximate_points(pts, tol=tol)
         assert _distances(mine, pts).max() <= tol
         assert mine.n_control <= ref.n_control
+
+
+def test_v_polyline_needs_one_knot_at_its_corner():
+    # degree 1 through a sharp turn: three control points, the corner found by parameter
+    # correction (points sliding along the legs round after round, extrapolated)
+    t = np.linspace(0, 1, 40)
+    a, b, c = np.array([2.2, -0.6, -1.7]), np.array([-2.5, 1.6, -0.4]), np.array([1.0, -0.1, -0.6])
+    s = t[:, None]
+    pts = np.where(s < 0.5, a + (b - a) * 2 * s, b + (c - b) * (2 * s - 1))
+    tol = 5e-3
+    fit = approximate_curve(pts, tol=tol, degree=1)
+    assert fit.n_control == 3
+    assert _distances(fit, pts).max() <= tol
+
+
+def test_no_single_interior_knot_can_go():
+    # the knot-removal pass: removing any one interior knot of the result and fitting again
+    # (as the pass does) leaves a curve beyond tol
+    from splinecad.approximate import _Fitter
+    from splinecad.interpolate import point_parameters
+
+    pts = _helix(120)
+    tol = 1e-3
+    fitter = _Fitter(pts, point_parameters(pts, "chord", closed=False), 3, False, tol)
+    best = fitter.search(len(pts))
+    assert best.deviation <= tol
+    for j in range(4, best.n):
+        trial = fitter.fit(best.n - 1, np.delete(best.knots, j), best.u, 12)
+        assert trial is None or trial.deviation > tol
+
+
+@pytest.mark.occt
+def test_battery_check_fails_on_more_control_points_than_occt(monkeypatch):
+    pytest.importorskip("OCP")
+    import splinecad
+    from splinecad.validation.cases import make_case
+    from splinecad.validation.checks import fitting as check
+    from splinecad.validation.checks.base import Context
+
+    ctx = Context(make_case("bezier/0", 0))
+    good = check.approximation(ctx)
+    assert good.status == "pass", good.detail
+    counts = good.extra["control_points"]
+    assert counts["splinecad"] <= counts["occt"]
+    real = splinecad.approximate_curve
+
+    def wasteful(points, **kw):  # within tol, with knots OCCT does not need
+        c = real(points, **kw)
+        a, b = c.domain
+        for u in np.linspace(a, b, 12)[1:-1]:
+            c = c.insert_knot(float(u))
+        return c
+    monkeypatch.setattr(splinecad, "approximate_curve", wasteful)
+    bad = check.approximation(ctx)
+    assert bad.status == "fail" and bad.extra["more_control_points_than_occt"] > 0

@@ -9,9 +9,12 @@
   of the distance itself (:func:`validation.tolerance.derivative_bounds` of
   the point, D0).  OCCT's ``GeomAPI_PointsToBSpline`` at the same degree and
   ``Tol3D = tol`` on the same points: both control-point counts are listed
-  (``extra["control_points"]``; where splinecad uses more, the excess is in
-  ``extra["more_control_points_than_occt"]``: a figure, not a failure, since
-  neither count is the minimum); OCCT's own largest distance above
+  (``extra["control_points"]``).  OCCT is asked for continuity
+  C^min(3, degree - 1): up to degree 4 that is splinecad's space (simple
+  knots); there, using more control points than OCCT's result (when that
+  one is within ``tol`` by the same referee) is a FAIL, the
+  excess in ``extra["more_control_points_than_occt"]``: the contract of
+  :func:`splinecad.approximate_curve`.  OCCT's own largest distance above
   ``tol`` is an OCCT discrepancy.  OCCT has no periodic approximation: closed
   cases compare with OCCT's open approximation of the points with the first
   one repeated at the end (counts listed, not judged), and the closed result's
@@ -91,7 +94,8 @@ def approximation(ctx: Context) -> CheckResult:
         return _seam(res, seam)
     ref_pts = np.vstack([pts, pts[:1]]) if closed else pts
     try:
-        ref = ops.occ_approximate_points(ref_pts, tol=tol, degree=degree)
+        ref = ops.occ_approximate_points(ref_pts, tol=tol, degree=degree,
+                                         continuity=min(3, degree - 1))
     except SplineError as exc:
         res = result(name, measured, quantity, tol=allowed, count=len(pts),
                      detail=detail + f"; OCCT refused: {exc}")
@@ -100,9 +104,17 @@ def approximation(ctx: Context) -> CheckResult:
     detail += f"; OCCT {ref.n_control} control points, max distance {occ_dev:.3f} tol"
     res = result(name, measured, quantity, tol=allowed, count=len(pts), detail=detail)
     res.extra["control_points"] = {"splinecad": fit.n_control, "occt": ref.n_control}
-    if not closed and fit.n_control > ref.n_control:  # measured and listed, not judged
+    same_space = degree - 1 <= 3   # OCCT's continuity goes up to C3
+    if not same_space:
+        res.detail += (f" (counts not judged: OCCT's C3 spline of degree {degree} has"
+                       " multiple knots, splinecad's is C^(degree-1))")
+    if not closed and same_space and fit.n_control > ref.n_control and occ_dev <= 1.0:
+        # the contract: within tol with no more control points than OCCT's result that
+        # is itself within tol (an OCCT result off its own tolerance is no bar to meet)
         res.extra["more_control_points_than_occt"] = fit.n_control - ref.n_control
-        res.detail += " (splinecad uses more control points than OCCT)"
+        res.status = "fail"
+        res.detail += (f" (splinecad uses {fit.n_control - ref.n_control} more control"
+                       " points than OCCT: a failure of the contract)")
     if occ_dev > 1.0 + 1e-6:
         res.occt_discrepancy = (f"OCCT's GeomAPI_PointsToBSpline at Tol3D = {tol:.3g} is"
                                 f" {occ_dev:.3f} tol from the farthest point (its own"
