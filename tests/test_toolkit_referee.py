@@ -177,10 +177,9 @@ def test_geometry_check_fails_on_a_tilted_tangent(monkeypatch):
     assert bad.status == "fail", bad.detail
 
 
-@pytest.mark.xfail(strict=True, reason="splinecad.length evaluates |C'| on the coordinates'"
-                   " scale (uncentred): 1.1e-12 relative off at |P| ~ 6e5, L ~ 10 (battery"
-                   " seed 0 offset/4, offset/9); derivatives are translation invariant")
 def test_length_is_translation_invariant_far_from_the_origin():
+    # the length referee found splinecad.length 1.1e-12 relative off at |P| ~ 6e5 (battery
+    # seed 0 offset/4, offset/9: |C'| rounded on the coordinates' scale); fixed on main
     rng = np.random.default_rng(4)
     # coordinates on a 2^-20 grid, shifted by 2^19: the shifted copy is exact
     pts = np.round(rng.normal(size=(9, 3)) * 2.0 ** 20) / 2.0 ** 20
