@@ -21,6 +21,7 @@ from splinecad.validation.fuzz.cases import Case
 from splinecad.validation.fuzz.exact import EPS, compare, reference
 from splinecad.validation.fuzz.generators import generate
 from splinecad.validation.fuzz.oracles import derivatives as derivatives_oracle
+from splinecad.validation.fuzz.oracles import operation as operation_oracle
 from splinecad.validation.fuzz.report import deduplicate
 from splinecad.validation.fuzz.worker import FAILURE_KINDS, base_namespace, run_case, run_isolated
 
@@ -34,8 +35,6 @@ _ITEM_CONT = ("issue 10, continuity_at on rational curves with tiny weights (1e-
               " removal test in homogeneous form calls a real gap removable")
 _ITEM_BASIS = ("issue 10, basis_function_derivatives (A2.3) at high orders: up to 2^k of the"
                " differenced-points bound (order 8 at knots 1.7e43: 141x)")
-_ITEM_REV = ("issue 10, reversed() of a closed degree-1 curve with ulp-close knot pairs (seed"
-             " 61843 input 80384: 4.2e5 off at the reflected knot, also before the fixes)")
 _ITEM_STEP = "issue 9, STEP reading (mutated text crashes OCCT, short domains lost)"
 
 #: (kind, function prefix, signature prefix, the open item it waits for): what the
@@ -44,7 +43,6 @@ KNOWN_OPEN: list[tuple[str, str, str, str]] = [
     ("wrong-result", "BSplineCurve.elevate_degree", "refuses a valid input", _ITEM_ELEV),
     ("wrong-result", "continuity_at", "", _ITEM_CONT),
     ("wrong-result", "basis.basis_function_derivatives", "", _ITEM_BASIS),
-    ("wrong-result", "BSplineCurve.reversed", "", _ITEM_REV),
     ("wrong-result", "step.", "", _ITEM_STEP),
     ("crash", "step.read_step", "", _ITEM_STEP),
 ]
@@ -128,6 +126,24 @@ def test_oracle_reports_a_wrong_derivative() -> None:
     bad[1, 2, 1] += 1e-10 * np.abs(good).max()
     problems = derivatives_oracle(dict(ns, result=bad), args)
     assert problems and problems[0][0] == "wrong-result" and problems[0][1].startswith("D2")
+
+
+def test_reversal_of_a_closed_curve_with_an_ulp_wide_span() -> None:
+    # seed 61843 input 80384: a closed degree-1 curve crossing 6.3e5 in a span one ulp
+    # (5.6e-17) wide; its reflection a + b - k rounds that span to 1.1e-16, so pointwise
+    # comparison at the same parameter was 4.2e5 off. The reversal is the exact
+    # reflection of the data (up to the knots' rounding), which the oracle now checks.
+    p = [[833401.6239851435], [-416700.81199257175], [-0.0], [-208350.40599628587],
+         [-416700.81199257175], [-416700.81199257175]]
+    k = [0.0, 0.3014447754875713, 0.30144477548757137, 0.5453773488539567,
+         0.5453773488539568, 0.9742777519618434, 1.0]
+    c = BSplineCurve.closed(p, 1, knots=k)
+    ns = {"c": c, "result": c.reversed(), "_seed": 61843, "_index": 80384}
+    assert operation_oracle(ns, {"op": "reversed"}) == []
+    # a "reversal" that is not one still fails: the curve itself, and the curve
+    # reversed twice (the same data as c, not its reflection)
+    assert operation_oracle(dict(ns, result=c.transformed([[-1.0]])), {"op": "reversed"})
+    assert operation_oracle(dict(ns, result=c.reversed().reversed()), {"op": "reversed"})
 
 
 # -- cases, reproducers and isolation -----------------------------------------------------

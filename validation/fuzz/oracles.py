@@ -255,8 +255,16 @@ def operation(ns: dict[str, Any], args: dict[str, Any]) -> list[Problem]:
     if op == "derivative_curve":
         return _same_geometry(pieces[0], c, _samples(pieces[0], rng, 2), [0] * c.dim,
                               "derivative_curve", order=1)
-    if op == "reversed" and not c.is_periodic:
-        return _reversed_exact(c, pieces[0])
+    if op == "reversed":
+        exact_probs = _reversed_exact(c, pieces[0])
+        # A closed curve whose reversal is the exact reflection of its (extended) data is
+        # right up to the rounding of the knots a + b - k; pointwise comparison cannot
+        # judge that where a span is an ulp wide (the reflected span may be one ulp of
+        # a + b - k wide instead, so the same parameter lands elsewhere on a segment
+        # that crosses 4e5 in 5e-17: seed 61843 input 80384). Any other closed result
+        # is judged by its geometry below.
+        if not c.is_periodic or not exact_probs:
+            return exact_probs
     for piece in pieces:
         reflect = c.domain if op == "reversed" else None
         probs = _same_geometry(piece, c, _samples(piece, rng, 2), mag, op, reflect)
@@ -268,11 +276,16 @@ def operation(ns: dict[str, Any], args: dict[str, Any]) -> list[Problem]:
 def _reversed_exact(c: BSplineCurve, r: BSplineCurve) -> list[Problem]:
     """Reversal is exact up to the rounding of the reflected knots ``a + b - k``."""
     a, b = c.domain
+    if c.is_periodic != r.is_periodic:
+        return [(WRONG, "reversed: closedness changed", "")]
+    # (a closed curve's control_points, weights and knots are its extended arrays)
     if not np.array_equal(r.control_points, c.control_points[::-1]):
         return [(WRONG, "reversed: control points not reversed", "")]
     if c.weights is not None and (r.weights is None
                                   or not np.array_equal(r.weights, c.weights[::-1])):
         return [(WRONG, "reversed: weights not reversed", "")]
+    if r.knots.shape != c.knots.shape:
+        return [(WRONG, "reversed: knot count changed", f"{r.knots.size} != {c.knots.size}")]
     if r.domain != (a, b):
         return [(WRONG, "reversed: domain changed", f"{r.domain} != {(a, b)}")]
     for new, old in zip(r.knots, c.knots[::-1]):
