@@ -60,6 +60,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._inputs import fmt
+from ._scale import norm
 from .errors import DomainError, KnotRemovalError, NonFiniteError, SplineError
 
 if TYPE_CHECKING:
@@ -131,7 +132,7 @@ def _measure(curve: BSplineCurve) -> Callable[[FloatArray], float]:
     length = size if size > 0 and math.isfinite(size) else 1.0
     if curve.weights is None:
         # scaled before squaring: a mismatch of 1e-190 must not underflow to 0
-        return lambda v: float(np.linalg.norm(np.asarray(v, dtype=np.float64) / length))
+        return lambda v: float(norm(np.asarray(v, dtype=np.float64) / length))
     whole = curve.periodic_control_points
     center = 0.5 * (whole.min(axis=0) + whole.max(axis=0))
     wts = curve.periodic_weights
@@ -143,7 +144,10 @@ def _measure(curve: BSplineCurve) -> Callable[[FloatArray], float]:
 
     def weighted(v: FloatArray) -> float:
         x = np.asarray(v, dtype=np.float64)
-        return float(np.linalg.norm(np.append(x[:-1] / length, x[-1]))) * factor
+        # homogeneous mismatches are of the size of the weights: with weights near 1e-239
+        # their squares underflow, so the norm is taken without squaring (a real gap of
+        # 0.8 of the size read as 0 and was removable: fuzz seed 61843 input 13171)
+        return float(norm(np.append(x[:-1] / length, x[-1]))) * factor
 
     return weighted
 
