@@ -176,20 +176,34 @@ def basis_function_derivatives(knots: ArrayLike, degree: int, span: ArrayLike,
     n = as_count(n, "n")
     with np.errstate(over="ignore", invalid="ignore"):
         out = _derivatives(k, p, s, x, n)
-    rows = ~np.isfinite(out).all(axis=(1, 2))
-    if n and rows.any():
-        # spans so short that the k-th derivatives (~ width^-k) overflow on the way (inf - inf
-        # = NaN, 0 x inf): the same functions on knots and parameters times an exact power
-        # of two that makes the shortest span about 1, then d^k/du^k = 2^(e k) d^k/dv^k
-        widths = k[s[rows] + 1] - k[s[rows]]
-        e = min(-exponent(widths[widths > 0]) if (widths > 0).any() else 0,
-                1000 - exponent(k))
-        if e > 0:
-            with np.errstate(over="ignore", invalid="ignore"):
-                again = _derivatives(np.ldexp(k, e), p, s[rows], np.ldexp(x[rows], e), n)
-                for kk in range(1, n + 1):
-                    again[:, kk] = np.ldexp(again[:, kk], e * kk)
-            out[rows] = again
+    nmax = min(n, p)
+    if nmax == 0:
+        return out
+    # The k-th derivatives are of the size width^-k: next to spans far shorter or longer
+    # than 1 they overflow on the way (inf - inf = NaN, 0 x inf) or sink into the
+    # subnormal range and lose their digits (order 8 at knots 1.7e43, spans 3.9e40: values
+    # near 6e-319, 11% off). Such rows are computed again on knots and parameters times
+    # an exact power of two that makes their span about 1 wide; every intermediate then
+    # scales by a power of two exactly, and d^k/du^k = 2^(e k) d^k/dv^k rounds once.
+    widths = k[s + 1] - k[s]
+    ew = np.where(widths > 0, -np.frexp(widths)[1], 0)
+    risky = ~np.isfinite(out).all(axis=(1, 2)) | (np.abs(ew) * nmax > 900)
+    if not risky.any():
+        return out
+    nonzero = np.abs(k[k != 0])
+    # the scaled knots must neither overflow nor leave the normal range
+    hi = 1000 - exponent(k)
+    lo = -1020 - (int(np.frexp(nonzero.min())[1]) if nonzero.size else 0)
+    for e0 in np.unique(ew[risky]):
+        e = int(min(max(int(e0), lo), hi))
+        if e == 0:
+            continue
+        rows = risky & (ew == e0)
+        with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+            again = _derivatives(np.ldexp(k, e), p, s[rows], np.ldexp(x[rows], e), n)
+            for kk in range(1, nmax + 1):
+                again[:, kk] = np.ldexp(again[:, kk], e * kk)
+        out[rows] = again
     return out
 
 

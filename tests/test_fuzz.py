@@ -31,15 +31,12 @@ SLICE_INPUTS = 300
 _ITEM_ELEV = ("issue 10, elevate_degree of rational curves whose weights span more than the"
               " float blossom resolves, beyond the exact fallback's EXACT_WORK_LIMIT (refused"
               " with WeightsError / NonFiniteError)")
-_ITEM_BASIS = ("issue 10, basis_function_derivatives (A2.3) at high orders: up to 2^k of the"
-               " differenced-points bound (order 8 at knots 1.7e43: 141x)")
 _ITEM_STEP = "issue 9, STEP reading (mutated text crashes OCCT, short domains lost)"
 
 #: (kind, function prefix, signature prefix, the open item it waits for): what the
 #: held-out runs (seeds 73331 and 61843) still find after the issue-10 fixes
 KNOWN_OPEN: list[tuple[str, str, str, str]] = [
     ("wrong-result", "BSplineCurve.elevate_degree", "refuses a valid input", _ITEM_ELEV),
-    ("wrong-result", "basis.basis_function_derivatives", "", _ITEM_BASIS),
     ("wrong-result", "step.", "", _ITEM_STEP),
     ("crash", "step.read_step", "", _ITEM_STEP),
 ]

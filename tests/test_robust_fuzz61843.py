@@ -51,3 +51,51 @@ def test_continuity_with_tiny_weights_keeps_a_smooth_knot_smooth() -> None:
     u = 0.7
     refined = c.insert_knot(u)
     assert continuity_at(refined, u).parametric == math.inf
+
+
+def _exact_basis_derivative(kn: list, i: int, q: int, x, k: int):
+    """k-th derivative of N_{i,q} at x (right limit) by the seed's recursion, in mpmath."""
+    import mpmath as mp
+
+    if k > q:
+        return mp.mpf(0)
+    if q == 0:
+        return mp.mpf(1) if kn[i] <= x < kn[i + 1] else mp.mpf(0)
+    d1, d2 = kn[i + q] - kn[i], kn[i + q + 1] - kn[i + 1]
+    out = mp.mpf(0)
+    if k == 0:
+        if d1:
+            out += (x - kn[i]) / d1 * _exact_basis_derivative(kn, i, q - 1, x, 0)
+        if d2:
+            out += (kn[i + q + 1] - x) / d2 * _exact_basis_derivative(kn, i + 1, q - 1, x, 0)
+        return out
+    if d1:
+        out += q / d1 * _exact_basis_derivative(kn, i, q - 1, x, k - 1)
+    if d2:
+        out -= q / d2 * _exact_basis_derivative(kn, i + 1, q - 1, x, k - 1)
+    return out
+
+
+@pytest.mark.parametrize("scale", [1.0, 2.0**-143, 2.0**-200])
+def test_high_order_basis_derivatives_next_to_long_spans(scale: float) -> None:
+    # seed 73331 input 85137: degree 8 at knots 1.7e43 (spans 3.9e40), order 8: the
+    # values are near 6e-319 and A2.3 computed them through subnormal intermediates,
+    # 11% off; now each entry within a rounding of the exact value (the last one into
+    # the subnormal range: half an ulp of 5e-324). The same knots scaled near 1
+    # and to 2^-143, 2^-200: the same relative accuracy where the values are normal floats.
+    import mpmath as mp
+
+    from splinecad import basis, knots
+
+    mp.mp.prec = 300
+    kn = np.array([1.697356831972347e+43] * 9 + [1.7012112526268193e+43] * 8
+                  + [1.705065673281292e+43] * 9) * scale
+    p, u = 8, kn[9]
+    span = int(knots.find_span(kn, p, np.array([u]), side="right")[0])
+    got = basis.basis_function_derivatives(kn, p, span, np.array([u]), 8)[0]
+    km = [mp.mpf(float(v)) for v in kn]
+    for k in range(9):
+        for j in range(p + 1):
+            exact = _exact_basis_derivative(km, span - p + j, p, mp.mpf(float(u)), k)
+            err = abs(mp.mpf(float(got[k, j])) - exact)
+            assert err <= 1e-13 * abs(exact) + 2.5e-324, (k, j, float(got[k, j]), exact)
