@@ -31,6 +31,19 @@ eight sessions at once), so wall times are several times what an idle machine gi
   the per-file growth model above was not re-fitted at this load;
 - warm worker: a tiny file costs 84 ms through the worker vs 120 ms in-process (no
   measurable isolation overhead; the target is < 0.2 s per file).
+
+Re-measured 2026-12-15 14:46-14:49 UTC (``python benchmarks/bench_step.py``, load average
+16.1 before, 14.2 after, 2 cores; code of main 3e1f8d9: every record named, seams OCCT adds
+named by their face), 1197 curves:
+
+- per file (wall, loaded): scan 0.04-1.0 s (1.3 MB/s), 2.2-8.3x OCCT's C++ parser (5.8 MB/s);
+  ``read_step`` 0.15-3.9 s; in-process audit ~ 0.60 s + 5.8 ms per curve + 3.1 s per MB
+  (least-squares over the ten files);
+- whole corpus through the isolated workers: 35.5 s with 1 job, 30.1 s with 2 jobs (wall,
+  under that load); ``splinecad validate ../shared/corpus/step --no-pictures`` (14:45 UTC,
+  load 17.4 before / 16.7 after): 38.5 s wall, 15.7 s of CPU (``/usr/bin/time -v``: user
+  15.0 s + system 0.6 s), exit 0 -- within the 30 s target on 2 idle cores;
+- tiny file: warm worker 36.8 ms, in-process 19.2 ms (17.6 ms of isolation per file).
 """
 
 from __future__ import annotations
