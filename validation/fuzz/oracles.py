@@ -148,6 +148,8 @@ def derivatives(ns: dict[str, Any], args: dict[str, Any]) -> list[Problem]:
         else:
             ref = reference(c, float(x), nn, side)
         problem, ratio, k, coord = compare(flat[j], ref)
+        if problem and args["wrap"] and _wrap_near_knot(c, xw, float(x), nn, flat[j]):
+            problem = None
         if problem:
             order = "D0" if k == 0 else (f"D{k}>degree" if k > c.degree else f"D{k}")
             if nn > 1000:
@@ -159,6 +161,41 @@ def derivatives(ns: dict[str, Any], args: dict[str, Any]) -> list[Problem]:
                       f" exact {float(ref.value[k][coord]):.17g}, error/bound {ratio:.3g}")
             return [(WRONG if problem == "wrong" else NONFINITE, sig, detail)]
     return []
+
+
+def _wrap_near_knot(c: BSplineCurve, xw: Any, x: float, nn: int, got: np.ndarray) -> bool:
+    """True when ``got`` is a one-sided limit at a knot within the wrap's rounding of ``xw``.
+
+    Wrapping a parameter by the period in float rounds it by up to a few
+    eps |x|; where that lands it within the rounding of a knot at which some
+    derivative jumps (D^k, or D^(k+1) whose size bounds D^k's change; a degree-1
+    closed curve's seam: t = -62.89 wraps to 56.55161232012970 or ...74 = b,
+    the last span's D1 or the first one's), the one-sided values are correct for the
+    parameter the caller gave; the D^(k+1) bound above does not cover a jump.
+    """
+    delta = 8 * EPS * abs(MPF(x)) + 4 * EPS * (abs(MPF(c.domain[0])) + abs(MPF(c.domain[1])))
+    a, b = MPF(c.domain[0]), MPF(c.domain[1])
+    for kn in np.unique(c.knots[c.degree: c.n_control + 1]):
+        km = MPF(float(kn))
+        near = abs(km - xw) <= delta or (km == a and abs(b - xw) <= delta) or (
+            km == b and abs(xw - a) <= delta)
+        if not near:
+            continue
+        for side in ("left", "right"):
+            if (km == a and side == "left") or (km == b and side == "right"):
+                continue
+            ref = reference(c, km, nn + 1, side)
+            # the float parameter lies up to |xw - km| + delta beside the knot on this side,
+            # where D^(k+1) may differ from the exact point's (it jumps at the knot)
+            far = abs(xw - km) + delta
+            for k in range(nn + 1):
+                ref.bound[k] = [bd + far * (abs(v) + bn / ref.gamma)
+                                for bd, v, bn in zip(ref.bound[k], ref.value[k + 1],
+                                                     ref.bound[k + 1])]
+            if compare(got, Reference(ref.value[: nn + 1], ref.bound[: nn + 1],
+                                      ref.gamma))[0] is None:
+                return True
+    return False
 
 
 def _mod(x: Any, period: Any) -> Any:
@@ -177,6 +214,8 @@ def operation(ns: dict[str, Any], args: dict[str, Any]) -> list[Problem]:
         exact = sum((h - lo_) ** 2 for h, lo_ in zip(hi, lo)) ** 0.5
         if not np.isfinite(r) and exact <= FMAX:
             return [(NONFINITE, "size overflows", f"size={r!r}, exact {float(exact):.6g}")]
+        if exact > FMAX and r == float(FMAX):
+            return []  # documented: a diagonal beyond the float range saturates (_scale)
         if abs(MPF(float(r)) - exact) > 4 * c.dim * EPS * exact + TINY_SUB:
             return [(WRONG, "size inaccurate", f"size={r!r}, exact {float(exact):.17g}")]
         return []
@@ -598,7 +637,11 @@ def segment(ns: dict[str, Any], args: dict[str, Any]) -> list[Problem]:
                 got = float(r[j, k, c])
                 if not np.isfinite(got) and abs(exact) <= FMAX:
                     return [(NONFINITE, f"HermiteSegment D{k}", f"t={x!r}")]
-                if abs(MPF(got) - exact) > 64 * EPS * mag + TINY_SUB:
+                if np.isinf(got) and abs(exact) > FMAX and (got > 0) == (exact > 0):
+                    continue  # the exact value overflows: an infinity of its sign is right
+                # the sum of four products and the blending factor: each of those 8
+                # roundings may lose half a subnormal ulp (D2 of 3.38e-316: 1.2 ulps off)
+                if abs(MPF(got) - exact) > 64 * EPS * mag + 8 * TINY_SUB:
                     return [(WRONG, f"HermiteSegment D{k}",
                              f"t={x!r}: {got!r} vs {float(exact)!r}")]
     return []
