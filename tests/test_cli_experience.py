@@ -246,3 +246,27 @@ def test_a_new_report_replaces_the_old_one_whole(tmp_path: Path) -> None:
     assert sorted(p.name for p in report.iterdir()) == ["report.html", "results.json"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]  # nothing left behind
     assert oct(report.stat().st_mode & 0o777) != oct(0o700)  # not mkdtemp's private mode
+
+
+def test_a_stuck_pool_terminate_still_ends_the_workers() -> None:
+    """If ``Pool.terminate`` never returns, the interrupt path kills the workers itself."""
+    import multiprocessing as mp
+    import threading
+
+    from splinecad.validation.runner import _stop_pool
+
+    never = threading.Event()
+    pool = mp.get_context("spawn").Pool(processes=1)
+    try:
+        pool.apply_async(time.sleep, (60,))
+        workers = list(pool._pool)  # type: ignore[attr-defined]
+        assert workers and workers[0].is_alive()
+        pool.terminate = lambda: never.wait()  # type: ignore[method-assign]
+        start = time.monotonic()
+        _stop_pool(pool, grace=0.5)
+        assert time.monotonic() - start < 8.0
+        assert not any(w.is_alive() for w in workers)
+    finally:
+        never.set()
+        del pool.terminate  # the real one, for the pool's own finalizer
+        pool.terminate()

@@ -155,14 +155,37 @@ def run_battery(categories: list[str], cases_per_category: int, seed: int, *, jo
                     results.append(r)
                     bar.update(1)
                 pool.close()
-            except BaseException:
-                pool.terminate()
-                raise
-            finally:
                 pool.join()
+            except BaseException:
+                _stop_pool(pool)
+                raise
     finally:
         bar.close()
     return results
+
+
+def _stop_pool(pool: Any, grace: float = 10.0) -> None:
+    """Terminate a worker pool within ``grace`` seconds whatever state it is in.
+
+    ``Pool.terminate`` drains the task queue and joins its handler threads,
+    under locks that a worker can hold; once, in CI on a loaded machine, a
+    Ctrl-C left the run going for over a minute (where it waited was not
+    found).  So terminate runs in a daemon thread, and workers still alive
+    after ``grace`` are killed outright (SIGKILL): the interrupt ends the run
+    within seconds and leaves no worker behind.
+    """
+    import threading
+
+    workers = list(getattr(pool, "_pool", ()))
+    stopper = threading.Thread(target=pool.terminate, name="splinecad-pool-stop", daemon=True)
+    stopper.start()
+    stopper.join(grace)
+    for proc in workers:
+        if proc.is_alive():
+            proc.kill()
+    for proc in workers:
+        proc.join(5.0)
+    stopper.join(1.0)
 
 
 def _bar(total: int, enabled: bool) -> Any:
