@@ -8,7 +8,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from splinecad import BSplineCurve
+from splinecad import BSplineCurve, knots
 from splinecad.validation import quadrature as gk
 
 
@@ -189,3 +189,33 @@ def test_length_is_translation_invariant_far_from_the_origin():
     ref = gk.gk_length(near, 0.0, 1.0)
     assert gk.gk_length(far, 0.0, 1.0).value == pytest.approx(ref.value, rel=1e-15)
     assert abs(float(far.length()) - ref.value) <= 1e-13 * ref.value
+
+
+def test_exact_length_referee():
+    import math
+
+    from splinecad import conics
+    from splinecad.validation.quadrature import exact_length
+
+    arc = conics.arc((0.0, 0.0), 2.0, 0.0, math.pi / 2)
+    value, err = exact_length(arc, *arc.domain)
+    assert abs(value - math.pi) <= 4e-16 * math.pi and err < 1e-20
+    # at a cusp inside a span (|C'| has a kink) mpmath's estimate says not to trust it
+    cusp = BSplineCurve([[0, 0, 0], [1, 0, 0], [0, 0, 0], [0, 0, 0]],
+                        knots.clamped_uniform(4, 3), 3)
+    value, err = exact_length(cusp, 0.0, 1.0)
+    assert abs(value - 8 / 9) > 1e-12 and err > 1e-12
+
+
+def test_length_check_lets_exact_arithmetic_overrule_the_referee():
+    # seed 4 close-knots/1: the Gauss-Kronrod referee is 1.7e-11 of the length off
+    # (beyond its own 1.1e-12 bound) where splinecad is within 2.5e-16 of mpmath: a false
+    # FAIL of `validate --seed 4` until exact arithmetic decided
+    pytest.importorskip("OCP")
+    from splinecad.validation.cases import make_case
+    from splinecad.validation.checks import toolkit
+    from splinecad.validation.checks.base import Context
+
+    res = toolkit.length(Context(make_case("close-knots/1", 4)))
+    assert res.status == "pass", res.detail
+    assert "exact arithmetic decides" in res.detail

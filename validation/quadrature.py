@@ -246,3 +246,60 @@ def gk_length(c: BSplineCurve, t0: float, t1: float) -> Quadrature:
     # the 15-term sums, the pairwise sum of each round's intervals, one add per round
     quad += (16 + rnd + np.log2(max(accepted, 1))) * float(np.finfo(float).eps) * value
     return Quadrature(float(value), float(quad), float(integ), float(nodes), accepted)
+
+
+def exact_length(c: BSplineCurve, t0: float, t1: float, dps: int = 30) -> tuple[float, float]:
+    """The length of ``c`` on ``[t0, t1]`` in exact arithmetic (mpmath), the referee's referee.
+
+    Each knot span is integrated on its own by mpmath's tanh-sinh quadrature at
+    ``dps`` digits, with ``|C'|`` from de Boor's algorithm on the curve's own
+    float data taken exactly (homogeneous points; ``C' = (A' - w' C) / w``).
+    Slow (seconds): for the cases where splinecad and the Gauss-Kronrod
+    referee disagree beyond its bound, so that exact arithmetic decides.
+    Returns ``(length, error estimate)``; the estimate is mpmath's, large
+    where ``|C'|`` has a kink inside a span (a cusp), where the value is not
+    to be trusted.
+    """
+    import mpmath as mp
+
+    p = c.degree
+    kn = np.asarray(c.knots)
+    hom = np.asarray(c._hom)
+    rational = c.weights is not None
+    d = c.dim
+    with mp.workdps(dps):
+        K = [mp.mpf(float(x)) for x in kn]
+        Q = [[mp.mpf(float(v)) for v in row] for row in hom]
+
+        def speed(u: Any, i: int) -> Any:
+            pts = [list(Q[j]) for j in range(i - p, i + 1)]
+            level = [pts]
+            for r in range(1, p + 1):       # de Boor, keeping the level below the last
+                prev = level[-1]
+                cur = []
+                for j in range(i - p + r, i + 1):
+                    den = K[j + p + 1 - r] - K[j]
+                    al = (u - K[j]) / den if den else mp.mpf(0)
+                    a0, a1 = prev[j - (i - p + r)], prev[j - (i - p + r) + 1]
+                    cur.append([(1 - al) * x + al * y for x, y in zip(a0, a1)])
+                level.append(cur)
+            point = level[p][0]
+            lo, hi = level[p - 1]
+            fac = p / (K[i + 1] - K[i])
+            dpt = [fac * (y - x) for x, y in zip(lo, hi)]
+            if rational:
+                w, dw = point[d], dpt[d]
+                vec = [(dpt[t] - dw * point[t] / w) / w for t in range(d)]
+            else:
+                vec = dpt[:d]
+            return mp.sqrt(mp.fsum(v * v for v in vec))
+
+        total = error = mp.mpf(0)
+        lo_t, hi_t = mp.mpf(float(t0)), mp.mpf(float(t1))
+        for i in range(p, hom.shape[0]):
+            a, b = max(K[i], lo_t), min(K[i + 1], hi_t)
+            if b > a:
+                val, err = mp.quad(lambda u, i=i: speed(u, i), [a, b], error=True)
+                total += val
+                error += abs(err)
+        return float(total), float(error)

@@ -46,7 +46,7 @@ from splinecad._scale import rescaled, vector_norm
 from splinecad.errors import SplineError
 
 from .. import occt
-from ..quadrature import Quadrature, gk_length
+from ..quadrature import Quadrature, exact_length, gk_length
 from ..tolerance import GROWTH, UNIT_ROUNDOFF, derivative_bounds
 from .base import TOL, CheckResult, Context, FloatArray, not_applicable, result
 from .exact import exact_derivatives
@@ -92,6 +92,25 @@ def length(ctx: Context) -> CheckResult:
               f" {q.integrand / ref:.1e}, nodes {q.nodes / ref:.1e} over {q.intervals} intervals);"
               f" parameter_at_length({frac:.2f} L) {err_par / ref:.1e} L, bound"
               f" {bound_par / ref:.1e} L")
+    if measured > 1.0:
+        # splinecad and the Gauss-Kronrod referee differ beyond its bound: exact arithmetic
+        # decides (mpmath, each span on its own). It clears splinecad only where it is
+        # trustworthy (mpmath's own error estimate far below the bound: not at a cusp)
+        # and splinecad is within the promise and its integrand's rounding of it;
+        # otherwise the referee's verdict stands, with the exact figures added
+        ex_len, ex_err = exact_length(c, a, b)
+        ex_s, ex_s_err = exact_length(c, a, t)
+        own_len = LENGTH_REL * ex_len + q.integrand
+        own_par = LENGTH_REL * ex_len + qt.integrand + speed_t * float(np.spacing(abs(t)))
+        e_len, e_par = abs(mine - ex_len), abs(ex_s - s)
+        trusted = max(ex_err, ex_s_err) <= 1e-3 * min(own_len, own_par)
+        detail += (f"; exact arithmetic (mpmath): length off by {e_len / ex_len:.1e} L,"
+                   f" parameter_at_length {e_par / ex_len:.1e} L, Gauss-Kronrod referee off"
+                   f" by {abs(ref - ex_len) / ex_len:.1e} L")
+        if trusted and e_len <= own_len and e_par <= own_par:
+            measured = max(e_len / own_len, e_par / own_par)
+            detail += " (the referee's error: exact arithmetic decides)"
+            ref = ex_len
     quantity = "max error of length and s(t(s)) / its bound (Gauss-Kronrod referee)"
     ops = occt.toolkit_ops()
     if ctx.occ is None or ops is None:
