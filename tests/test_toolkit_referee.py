@@ -210,12 +210,14 @@ def test_exact_length_referee():
 def test_length_check_lets_exact_arithmetic_overrule_the_referee():
     # seed 4 close-knots/1: the Gauss-Kronrod referee is 1.7e-11 of the length off
     # (beyond its own 1.1e-12 bound) where splinecad is within 2.5e-16 of mpmath: a false
-    # FAIL of `validate --seed 4` until exact arithmetic decided
+    # FAIL of `validate --seed 4` until exact arithmetic decided; seed 11 close-knots/0 the
+    # same (referee 8.0e-12 L off, splinecad 1.3e-14 L)
     pytest.importorskip("OCP")
     from splinecad.validation.cases import make_case
     from splinecad.validation.checks import toolkit
     from splinecad.validation.checks.base import Context
 
-    res = toolkit.length(Context(make_case("close-knots/1", 4)))
-    assert res.status == "pass", res.detail
-    assert "exact arithmetic decides" in res.detail
+    for name, seed in (("close-knots/1", 4), ("close-knots/0", 11)):
+        res = toolkit.length(Context(make_case(name, seed)))
+        assert res.status == "pass", (name, seed, res.detail)
+        assert "exact arithmetic decides" in res.detail

@@ -299,7 +299,8 @@ def exact_length(c: BSplineCurve, t0: float, t1: float, dps: int = 30) -> tuple[
         for i in range(p, hom.shape[0]):
             a, b = max(K[i], lo_t), min(K[i + 1], hi_t)
             if b > a:
-                val, err = mp.quad(lambda u, i=i: speed(u, i), [a, b], error=True)
+                pts = [a + (b - a) * j / 4 for j in range(5)]
+                val, err = mp.quad(lambda u, i=i: speed(u, i), pts, error=True, maxdegree=8)
                 total += val
                 error += abs(err)
         return float(total), float(error)

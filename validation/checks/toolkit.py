@@ -103,7 +103,7 @@ def length(ctx: Context) -> CheckResult:
         own_len = LENGTH_REL * ex_len + q.integrand
         own_par = LENGTH_REL * ex_len + qt.integrand + speed_t * float(np.spacing(abs(t)))
         e_len, e_par = abs(mine - ex_len), abs(ex_s - s)
-        trusted = max(ex_err, ex_s_err) <= 1e-3 * min(own_len, own_par)
+        trusted = max(ex_err, ex_s_err) <= 0.1 * min(own_len, own_par)
         detail += (f"; exact arithmetic (mpmath): length off by {e_len / ex_len:.1e} L,"
                    f" parameter_at_length {e_par / ex_len:.1e} L, Gauss-Kronrod referee off"
                    f" by {abs(ref - ex_len) / ex_len:.1e} L")
