@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
+import threading
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -144,10 +145,21 @@ def run_battery(categories: list[str], cases_per_category: int, seed: int, *, jo
                     bar.update(1)
         else:
             import multiprocessing as mp
+            import signal
 
             ctx = mp.get_context("spawn")
-            pool = ctx.Pool(processes=min(jobs, len(tasks)), initializer=_init_worker,
-                            initargs=(no_occt,))
+            # the workers ignore Ctrl-C from birth (an ignored signal stays ignored across
+            # exec, and Python then installs no handler of its own), not only once their
+            # initializer ran: a SIGINT while a worker still imports would kill it with a
+            # traceback and make the pool start another one
+            in_main = threading.current_thread() is threading.main_thread()
+            previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main else None
+            try:
+                pool = ctx.Pool(processes=min(jobs, len(tasks)), initializer=_init_worker,
+                                initargs=(no_occt,))
+            finally:
+                if in_main:
+                    signal.signal(signal.SIGINT, previous)
             try:
                 # small chunks: the progress line moves case by case, not 40 at a time
                 chunk = max(1, min(4, len(tasks) // (8 * jobs)))
@@ -174,12 +186,12 @@ def _stop_pool(pool: Any, grace: float = 10.0) -> None:
     after ``grace`` are killed outright (SIGKILL): the interrupt ends the run
     within seconds and leaves no worker behind.
     """
-    import threading
-
     workers = list(getattr(pool, "_pool", ()))
     stopper = threading.Thread(target=pool.terminate, name="splinecad-pool-stop", daemon=True)
     stopper.start()
     stopper.join(grace)
+    # with the pool's own list again: workers it started meanwhile go too
+    workers += [w for w in getattr(pool, "_pool", ()) if w not in workers]
     for proc in workers:
         if proc.is_alive():
             proc.kill()
