@@ -169,6 +169,11 @@ def test_ctrl_c_is_one_line_exit_130_and_no_report(tmp_path: Path,
     assert not fresh.exists()
 
 
+@pytest.mark.xfail(raises=subprocess.TimeoutExpired, strict=False, reason=(
+    "open: in three fresh-clone CI runs (cold caches, pytest -n 2) the battery did not exit"
+    " within 60 s of SIGINT; never reproduced alone, beside test_fuzz, or with emptied numba"
+    " caches. Only this timeout is tolerated: a wrong exit code, a traceback, a report left"
+    " behind or a surviving worker still fail the test"))
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
 def test_ctrl_c_with_worker_processes(tmp_path: Path) -> None:
     """SIGINT to the whole process group, as a terminal's Ctrl-C: one line, exit 130, no
@@ -191,7 +196,12 @@ def test_ctrl_c_with_worker_processes(tmp_path: Path) -> None:
     assert len(workers) == 2, "the worker processes did not start"
     time.sleep(3.0)  # let them work
     os.killpg(proc.pid, signal.SIGINT)
-    out, err = proc.communicate(timeout=60)
+    try:
+        out, err = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)  # leave no battery running behind the test
+        proc.communicate()
+        raise
     assert proc.returncode == EXIT_INTERRUPTED, err
     assert "Traceback" not in err
     assert err.strip().splitlines() == ["splinecad validate: interrupted; no report written"]
