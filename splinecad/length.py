@@ -6,7 +6,10 @@ integrating, each span is also split where the speed ``|C'|`` has a local
 minimum (a sign change of ``C' . C''`` from negative to positive, located by
 bisection): at a cusp, where ``C'`` vanishes, the speed has a kink, and a kink
 at an interval's end costs Gauss-Legendre nothing, while a kink inside it
-limits the convergence to O(h^2).  Each interval is then bisected until its
+limits the convergence to O(h^2).  Every minimum is found (by Bernstein root
+isolation, :mod:`splinecad._speed_features`), and where one is sharp, a near
+cusp whose rounded corner is narrower than the Gauss nodes' spacing, a graded
+mesh around it keeps the quadrature from missing it.  Each interval is then bisected until its
 estimate agrees with the sum of its halves to ``1e-14`` of the curve's length
 (weighted by the interval's share of the domain), so the result is accurate to
 about ``1e-13`` relative, at cusps and on rational curves too.
@@ -41,6 +44,7 @@ from ._inputs import as_count, as_float_array, fmt
 from ._newton import newton_step
 from ._scale import rescaled
 from ._span_forms import SpanForms, span_forms
+from ._speed_features import speed_breakpoints
 from .errors import DomainError, SplineError
 
 if TYPE_CHECKING:
@@ -62,8 +66,6 @@ _RTOL = 1e-14
 _MAX_DEPTH = 60
 #: Active intervals beyond which every interval is accepted (a noise guard).
 _MAX_INTERVALS = 200_000
-#: Samples per span when looking for minima of the speed.
-_MIN_SAMPLES = 8
 
 
 #: (span, local start, local end, length, running sums rounded, running sums' high and
@@ -94,36 +96,6 @@ def _gauss_max(forms: SpanForms, span: IntArray, lo: FloatArray,
     return np.asarray((v @ _GL_W) * h, dtype=np.float64), v.max(axis=1) * forms.h[span]
 
 
-def _dot12(forms: SpanForms, span: IntArray, s: FloatArray) -> FloatArray:
-    """``C' . C''`` at local parameters ``s`` (N, m) of the spans ``span``."""
-    d = forms.derivatives(span, s, 2)
-    return np.asarray(np.einsum("...i,...i->...", d[..., 1, :], d[..., 2, :]))
-
-
-def _speed_minima(forms: SpanForms) -> tuple[IntArray, FloatArray]:
-    """(span, local parameter) strictly inside the spans where the speed has a local minimum."""
-    m = max(_MIN_SAMPLES, 2 * forms.degree + 2)
-    uu = np.broadcast_to(np.linspace(0.0, 1.0, m + 1), (forms.n, m + 1))
-    spans = np.arange(forms.n)
-    g = _dot12(forms, spans, uu)
-    sign_change = (g[:, :-1] < 0) & (g[:, 1:] >= 0)
-    if not sign_change.any():
-        return np.zeros(0, dtype=np.intp), np.zeros(0)
-    i, j = np.nonzero(sign_change)
-    a = uu[i, j].copy()
-    b = uu[i, j + 1].copy()
-    for _ in range(64):  # bisection on the sign of C' . C''
-        c = 0.5 * (a + b)
-        if not ((c > a) & (c < b)).any():
-            break
-        neg = _dot12(forms, i, c[:, None])[:, 0] < 0
-        a = np.where(neg, c, a)
-        b = np.where(neg, b, c)
-    root = 0.5 * (a + b)
-    inside = (root > 0.0) & (root < 1.0)  # strictly inside the span
-    return i[inside], np.asarray(root[inside], dtype=np.float64)
-
-
 def _partition(curve: BSplineCurve) -> Partition:
     """The cached adaptive partition: span, local starts and ends, lengths, running sums.
 
@@ -135,7 +107,7 @@ def _partition(curve: BSplineCurve) -> Partition:
         return got  # type: ignore[no-any-return]
     forms = span_forms(curve)
     a, b = curve.domain
-    ms, mu = _speed_minima(forms)
+    ms, mu = speed_breakpoints(forms)
     sp = np.concatenate([np.arange(forms.n), ms])
     st = np.concatenate([np.zeros(forms.n), mu])
     order = np.lexsort((st, sp))
