@@ -11,7 +11,7 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from splinecad import BezierCurve, BSplineCurve, continuity_at, join_continuity
+from splinecad import BezierCurve, BSplineCurve, _removal, continuity_at, join_continuity
 from splinecad.continuity import Continuity, ContinuityReport, continuity_report
 from splinecad.errors import DomainError, SplineError
 
@@ -205,6 +205,34 @@ def test_generic_knot_of_multiplicity_m_is_exactly_c_p_minus_m(data):
         assert got.geometric == min(p - m, 2)
 
 
+def removal_rounding_bound(curve: BSplineCurve, u: float, times: int) -> float:
+    """How far knot removal can find ``curve`` from removable at ``u`` when its control
+    points are those of a removable curve rounded by ``times`` knot insertions.
+
+    Removal is linear in the control points: each step's mismatch is ``sum_k c_k Q_k``
+    with coefficients from the knots alone (A5.8 run on the identity matrix, in
+    extended precision as continuity_at runs it).  An insertion rounds every
+    homogeneous coordinate by at most a few ulps of that column's magnitude per
+    level (one convex combination each), and centring the points once more;
+    so the mismatch of the rounded data is at most ``sum_k |c_k|`` times that, in
+    continuity_at's own measure (relative to the size, weighted for NURBS).
+    """
+    kn, hom, own, r, s = _removal.removal_arrays(curve, u)
+    n = hom.shape[0]
+    sums: list[float] = []
+
+    def record(v):
+        sums.append(float(np.abs(np.asarray(v, dtype=np.float64)).sum()))
+        return 0.0
+
+    _removal.tiller(kn.astype(np.longdouble), np.eye(n, dtype=np.longdouble), curve.degree, r,
+                    s, s, math.inf, record)
+    eps = float(np.finfo(float).eps)
+    column = (3 * times + 4) * eps * np.abs(np.asarray(own, dtype=np.float64)).max(axis=0)
+    measure = _removal._measure(curve)
+    return max(measure(c * column) for c in sums)
+
+
 @given(curves_with_one_knot(), st.floats(0.05, 0.95), st.integers(1, 10))
 def test_inserted_knots_are_c_infinity(data, frac, times):
     curve, _, _ = data
@@ -215,13 +243,13 @@ def test_inserted_knots_are_c_infinity(data, frac, times):
         return
     refined = curve.insert_knot(u, min(times, p))
     got = continuity_at(refined, u)
-    # removable up to the insertion's own rounding, ulps of the coordinates' magnitude,
-    # which removal amplifies by up to 1/alpha per step (degree 10, 5% into a span:
-    # 2e-12 of the size; 7e5 sizes from the origin: 1e-9)
-    precision = 2.2e-16 * float(np.abs(refined.control_points).max()) / refined.size
-    assert got.parametric == math.inf or got.deviation < 1e6 * precision, got
+    # removable up to the insertion's own rounding, as removal amplifies it (by up to
+    # 1/alpha per step: degree 10, 5% into a span, 2.6e-10 of the size; 7e5 sizes from
+    # the origin: 1e-9), bounded from the knots: removal_rounding_bound
+    bound = removal_rounding_bound(refined, u, min(times, p))
+    assert got.parametric == math.inf or got.deviation <= bound, (got, bound)
     assert got.geometric == 2, got
-    assert continuity_at(refined, u, tol=1e6 * precision).parametric == math.inf
+    assert continuity_at(refined, u, tol=max(bound, 1e-300)).parametric == math.inf, bound
     # the curve's own knots keep at least their guaranteed continuity (exactly C^(p - m)
     # is not promised: a genuine jump of D^p next to a much shorter piece, or a piece
     # whose control points crowd together, may be smaller than what the data's rounding
