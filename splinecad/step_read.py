@@ -32,6 +32,7 @@ import re
 import subprocess
 import sys
 import tempfile
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -89,7 +90,7 @@ class StepProblem:
     def __str__(self) -> str:
         where = "" if self.entity is None else f"#{self.entity}"
         if self.line is not None:
-            where += f" (line {self.line})"
+            where = f"{where} (line {self.line})".lstrip()
         return f"{self.file}: {where + ': ' if where else ''}{self.kind}: {self.reason}"
 
 
@@ -379,13 +380,36 @@ def _without_repaired(name: str, model: StepModel, recs: list[StepCurve], touche
                                         " malformed entity: OCCT may have dropped or changed"
                                         " its edges",
                                         model.line_of(model.entities[r.entity].start)))
-    for f in sorted({r.made_from for r in kept if r.made_from is not None
-                     and r.made_from in above}):
+    added = {r.made_from for r in kept if r.made_from is not None}
+    for f in sorted(above):
+        fe = model.entities.get(f)
+        if fe is None or not any(t in fe.parts for t in FACES):
+            continue
         cause = touched_or_bad & _below(model, f, depth=12)
         why = f"#{min(cause)}" if cause else "a malformed entity"
-        problems.append(StepProblem(name, f, "affected", f"the edge(s) OCCT added to face #{f}"
-                                    f" (which holds {why}, which is malformed) may differ"))
+        if f in added:
+            problems.append(StepProblem(name, f, "affected", f"the edge(s) OCCT added to face"
+                                        f" #{f} (which holds {why}, which is malformed) may"
+                                        " differ", model.line_of(fe.start)))
+        elif _may_be_closed(model, fe):
+            # OCCT's healing adds a seam to a face on a closed surface; on a face it healed
+            # (or dropped) that seam may be missing, and no entity of the file is its own
+            problems.append(StepProblem(name, f, "affected", f"{fe.types[0]} #{f} holds {why},"
+                                        " which is malformed: the seam OpenCASCADE's healing"
+                                        " adds to a face on a closed surface may be missing"
+                                        " or differ", model.line_of(fe.start)))
     return kept
+
+
+def _may_be_closed(model: StepModel, face: Any) -> bool:
+    """A face whose surface is not a plane (one OCCT may close with a seam); also when its
+    surface is not in the file (it cannot be told)."""
+    for r in face.refs:
+        s = model.entities.get(r)
+        if s is not None and any(t in s.parts for t in ("FACE_BOUND", "FACE_OUTER_BOUND")):
+            continue
+        return s is None or "PLANE" not in s.parts
+    return True
 
 
 def _same_twice(model: StepModel) -> set[int]:
@@ -581,6 +605,8 @@ def _named(name: str, reader: Any, omodel: Any, ids: list[int], model: StepModel
                   if eid in edges}
     out = []
     seen: set[int] = set()
+    taken: Counter[int] = Counter()  # records given to each entity so far
+    on_edges = {ref.curve for ref in edges.values()}
     faces = FaceFinder(model, omodel, ids, tr, shape) if ids and shape is not None else None
     for rec in raw:
         edge_id = None
@@ -604,7 +630,11 @@ def _named(name: str, reader: Any, omodel: Any, ids: list[int], model: StepModel
         else:
             same = match(rec.curve, keys) or match_loose(rec.curve, loose)
             seen.update(same)
-            eid = same[0] if same else None
+            # the file may hold the same curve twice (two faces' boundaries along one line):
+            # each record goes to the entity with the fewest so far (the first of those), so
+            # that N equal entities give N named records, not one entity N times; a curve of
+            # an EDGE_CURVE gets its records through the edge, so it comes last
+            eid = min(same, key=lambda c: (c in on_edges, taken[c])) if same else None
         if eid in bad or (ref is not None and ref.curve in bad):
             continue  # the placeholder of a bad entity
         if edge_id is None and faces is not None and (eid is None or eid not in set_curves_):
@@ -616,6 +646,7 @@ def _named(name: str, reader: Any, omodel: Any, ids: list[int], model: StepModel
             note = why
         if eid is not None:
             seen.add(eid)
+            taken[eid] += 1
         owner = own.get(edge_id) if edge_id is not None else None
         if owner is None and made_from is not None and faces is not None \
                 and made_from in model.entities:  # a seam OCCT added: the face's solid

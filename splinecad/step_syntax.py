@@ -137,6 +137,12 @@ class StepModel:
     """Entities whose statement could not be parsed: id -> (start, end, type name or '')."""
     duplicates: list[tuple[int, int, int]] = field(default_factory=list)
     """Second (third, ...) definitions of an id: (id, start, end); the first one counts."""
+    last_end: int | None = None
+    """The end offset of the DATA section's last complete statement."""
+    data_end: int | None = None
+    """The end offset of the DATA section's ENDSEC (None: a truncated file)."""
+    ended: bool = False
+    """END-ISO-10303-21 was seen."""
 
     def line_of(self, offset: int) -> int:
         """The line number of the first non-blank character at or after ``offset``."""
@@ -388,8 +394,10 @@ def scan(text: str | bytes) -> StepModel:
         if section == "DATA":
             if word == "ENDSEC":
                 section = ""
+                model.data_end = end
             else:
                 _parse_entity(text, start, end, model)
+                model.last_end = end
             continue
         if word in ("HEADER", "DATA") and text[start:end].strip().upper().startswith(word):
             if word == "DATA":
@@ -398,7 +406,7 @@ def scan(text: str | bytes) -> StepModel:
         elif word == "ENDSEC":
             section = ""
         elif word == "END-ISO-10303-21":
-            seen_end = True
+            seen_end = model.ended = True
         elif word == "ISO-10303-21" or section == "HEADER":
             pass
         else:
@@ -407,11 +415,27 @@ def scan(text: str | bytes) -> StepModel:
     if not seen_data:
         model.add(None, "structure", "no DATA section")
     elif section == "DATA":
-        model.add(None, "structure", "the DATA section has no ENDSEC (truncated?)")
+        model.add(None, "structure", "the DATA section has no ENDSEC (truncated?): "
+                  + _last_complete(model))
     if not seen_end:
-        model.add(None, "structure", "no END-ISO-10303-21 (truncated?)")
+        model.add(None, "structure", "no END-ISO-10303-21 (truncated?): the file ends at"
+                  f" offset {len(text)} (line {text.count(chr(10), 0, len(text)) + 1})")
     _check_references(model)
     return model
+
+
+def _last_complete(model: StepModel) -> str:
+    """Where a truncated DATA section stops: its last complete statement and the end."""
+    text = model.text
+    end = f"the file ends at offset {len(text)} (line {text.count(chr(10)) + 1})"
+    if model.last_end is None:
+        return f"no complete statement in it; {end}"
+    last = max((e for e in model.entities.values() if e.end == model.last_end),
+               key=lambda e: e.start, default=None)
+    what = (f"#{last.id} {last.types[0]}" if last is not None
+            else "the statement")
+    return (f"the last complete statement is {what} (ending at offset {model.last_end},"
+            f" line {model.line_of(max(model.last_end - 1, 0))}); {end}")
 
 
 def _check_references(model: StepModel) -> None:
@@ -619,12 +643,15 @@ def repaired_text(model: StepModel, bad: dict[int, str], edits: dict[int, str] |
     section)."""
     edits = {k: v for k, v in (edits or {}).items() if k not in bad}
     extra = list(extra or [])
-    if not bad and not model.broken and not edits and not extra and not model.duplicates:
+    # a truncated file: its complete statements, closed (OCCT's reader refuses the rest)
+    cut = model.last_end is not None and (model.data_end is None or not model.ended)
+    if not bad and not model.broken and not edits and not extra and not model.duplicates \
+            and not cut:
         return model.text, set()
     refs = model.referrers()
     drop = {eid for eid in model.broken if eid not in bad
             and all(r in bad for r in refs.get(eid, []))}
-    if not bad and not drop and not edits and not extra and not model.duplicates:
+    if not bad and not drop and not edits and not extra and not model.duplicates and not cut:
         return model.text, set()
     next_id = max([*model.entities, *model.broken, next_id - 1, 0]) + 1
     spans = []
@@ -655,6 +682,12 @@ def repaired_text(model: StepModel, bad: dict[int, str], edits: dict[int, str] |
         pieces.append(f"\n#{eid}=B_SPLINE_CURVE_WITH_KNOTS('',1,(#{a},#{b}),.UNSPECIFIED.,.F.,"
                       f".F.,(2,2),(0.,{PLACEHOLDER_KNOT!r}),.UNSPECIFIED.);")
     tail = model.text[pos:]
+    if cut and model.data_end is None:
+        assert model.last_end is not None
+        tail = model.text[pos:max(pos, model.last_end)] + "\nENDSEC;\nEND-ISO-10303-21;\n"
+    elif cut:
+        assert model.data_end is not None
+        tail = model.text[pos:max(pos, model.data_end)] + "\nEND-ISO-10303-21;\n"
     m = re.search(r"(?m)^\s*ENDSEC\s*;", tail)
     at = m.start() if m is not None else len(tail)
     added = "".join(x + "\n" for x in extra)

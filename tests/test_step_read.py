@@ -137,6 +137,7 @@ def test_corruptions_of_a_corpus_file(step_corpus: list[Path], tmp_path: Path) -
     stmt = stmt[: stmt.index(";") + 1]
     good = {r.entity: r.curve for r in step.read_step(src)}
     assert 1144 in good and len(good) > 100
+    model = scan(text)
     for name, (edited, says) in _edits(stmt, "-7.05956363784271", "(4,1,1,1,1,1,",
                                        "('',3,").items():
         assert edited != stmt, name
@@ -150,9 +151,12 @@ def test_corruptions_of_a_corpus_file(step_corpus: list[Path], tmp_path: Path) -
         assert [p.entity for p in res.problems if p.kind != "affected"] == [1144], \
             (name, res.problems)
         # the other curves of the faces #1144 bounds are named (OCCT heals those faces),
-        # and still come back
+        # and still come back; so are those faces when not on a plane (a seam OCCT adds
+        # to them may change)
         affected = [p for p in res.problems if p.kind == "affected"]
-        assert affected and all("#1144" in p.reason and p.entity in good for p in affected)
+        faces = {e.id for e in model.entities.values() if "ADVANCED_FACE" in e.parts}
+        assert affected and all("#1144" in p.reason and (p.entity in good or p.entity in faces)
+                                for p in affected)
         assert not res.isolated
         back = {r.entity: r.curve for r in res.curves}
         assert set(back) == set(good) - {1144}, name
