@@ -28,7 +28,6 @@ from __future__ import annotations
 import dataclasses
 import os
 import pickle
-import re
 import subprocess
 import sys
 import tempfile
@@ -39,19 +38,28 @@ from typing import Any, Literal
 
 from .errors import NonFiniteError, SplineError, StepFileError
 from .occ import EdgeCurve
+from .step_damage import (
+    _name_lost_pcurve_edges,
+    _name_the_detached,
+    _name_the_missing,
+    _same_twice,
+    _via,
+    _without_repaired,
+    _without_unknown,
+)
 from .step_graph import edge_curves, owners, set_curves
 from .step_match import (
     FACES,
     FaceFinder,
     entity_curves,
-    face_edges,
     match,
     match_loose,
     occt_ids,
     scan_curves,
 )
+from .step_records import StepCurve, StepProblem
 from .step_repair import plan_repairs
-from .step_syntax import Ref, StepModel, check_bspline_curves, repaired_text, scan
+from .step_syntax import StepModel, check_bspline_curves, repaired_text, scan
 from .step_types import check_types
 
 __all__ = ["StepCurve", "StepProblem", "StepReadResult", "read_step", "DEFAULT_TIMEOUT"]
@@ -60,82 +68,6 @@ Errors = Literal["raise", "collect"]
 
 #: Seconds OCCT's reader may take in the child process (files the scan could not clear).
 DEFAULT_TIMEOUT = 120.0
-
-
-@dataclass(frozen=True)
-class StepProblem:
-    """One problem of a STEP file.
-
-    Attributes
-    ----------
-    file : str
-    entity : int or None
-        The STEP entity ``#id`` (None for the file's structure).
-    kind : str
-        "syntax", "value" (not a finite number), "reference", "bspline" (a curve
-        OCCT would refuse), "transfer" (a curve that did not come through),
-        "occt" (a failure OCCT's parser reported), "structure", "crash", or "affected"
-        (a curve that came through, or did not, next to a malformed entity: on a face OCCT
-        healed, in a face boundary with a malformed segment; its range may be OCCT's).
-    reason : str
-    line : int or None
-    """
-
-    file: str
-    entity: int | None
-    kind: str
-    reason: str
-    line: int | None = None
-
-    def __str__(self) -> str:
-        where = "" if self.entity is None else f"#{self.entity}"
-        if self.line is not None:
-            where = f"{where} (line {self.line})".lstrip()
-        return f"{self.file}: {where + ': ' if where else ''}{self.kind}: {self.reason}"
-
-
-@dataclass(frozen=True)
-class StepCurve(EdgeCurve):
-    """An :class:`~splinecad.occ.EdgeCurve` with what the STEP file says about it.
-
-    Attributes
-    ----------
-    entity : int or None
-        The ``#id`` of the B-spline curve entity (None when OCCT made the curve,
-        e.g. from a pcurve, or it could not be matched).
-    edge_entity : int or None
-        The ``#id`` of the ``EDGE_CURVE`` of ``edge``.
-    same_sense : bool or None
-        The ``EDGE_CURVE``'s ``same_sense`` flag (False: the edge runs against the
-        curve).
-    solid, product : str or None
-        ``"#id TYPE 'name'"`` of the solid (or shell, curve set) holding the edge and
-        of its product, where the file says.
-    file : str
-    via : str or None
-        The entities between the curve entity and the shape when they are not just an
-        ``EDGE_CURVE``: ``"#136 SURFACE_CURVE < #137 COMPOSITE_CURVE_SEGMENT < ..."`` for a
-        face boundary, ``"#12 PCURVE"`` when OCCT built the 3-D curve from a pcurve (then
-        ``entity`` is the pcurve's 2-D curve); for a curve OCCT made (``made_from``), how.
-    made_from : int or None
-        For a curve that is not a B-spline curve entity of the file: the ``#id`` of the
-        entity OCCT made it from -- the line or circle a ``convert=True`` record was
-        converted from, or the face whose boundary OCCT's healing completed (a seam it
-        added on a closed surface: ``via`` says which).  Every record has ``entity`` or
-        ``made_from`` where the file has topology OCCT's transfer keeps track of.
-    reversed : bool
-        For an edge with an ``EDGE_CURVE``: ``not same_sense`` (the edge runs against its
-        curve; ``edge`` is oriented so), whatever face OCCT's shape lists it in first.
-    """
-
-    entity: int | None = None
-    edge_entity: int | None = None
-    same_sense: bool | None = None
-    solid: str | None = None
-    product: str | None = None
-    file: str = ""
-    via: str | None = None
-    made_from: int | None = None
 
 
 @dataclass(frozen=True)
@@ -279,6 +211,7 @@ def read_step(path: str | os.PathLike[str], *, periodic: bool = True, convert: b
         recs = _without_repaired(name, model, recs, touched, problems, plan.edits, suspects)
     if problems:
         recs = _without_unknown(name, model, recs, problems)
+        _name_the_detached(name, model, recs, problems)
         _name_the_missing(name, model, recs, bad, problems)
     if periodic:
         from .step import _as_closed
@@ -299,215 +232,6 @@ def _finish(src: Path, recs: list[StepCurve], problems: list[StepProblem], error
 def _reperiodized(rec: StepCurve, as_closed: Any) -> StepCurve:
     closed = as_closed(rec.curve)
     return rec if closed is None else dataclasses.replace(rec, curve=closed)
-
-
-def _without_repaired(name: str, model: StepModel, recs: list[StepCurve], touched: set[int],
-                      problems: list[StepProblem], edits: dict[int, str],
-                      suspects: set[int] | None = None) -> list[StepCurve]:
-    """The records whose EDGE_CURVE does not depend on an entity the repair changed or
-    removed, or that is malformed (``suspects``, which include ``touched``), nor bounds a
-    face that does (OCCT's healing rebuilds such a face: the ranges of all its edges may
-    change); each B-spline curve so left out, or no longer used by the entity the repair
-    changed, is named in ``problems``."""
-    touched_or_bad = set(touched) | (suspects or set())
-    refs = model.referrers()
-    above = set(touched_or_bad)
-    stack = list(touched_or_bad)
-    while stack:
-        for u in refs.get(stack.pop(), ()):
-            if u not in above:
-                above.add(u)
-                stack.append(u)
-    edges = edge_curves(model)
-    hit = {e for e in above if e in edges}
-    # a face holding a changed or malformed entity (its surface, a bound, an edge) is healed
-    # by OCCT: its other edges come through, but their ranges may be OCCT's new ones
-    faced: dict[int, int] = {}
-    for f in sorted(above):
-        if f in model.entities and any(t in model.entities[f].parts for t in FACES):
-            for e in face_edges(model, f):
-                if e not in hit:
-                    faced.setdefault(e, f)
-    reported: set[int] = set(touched_or_bad)  # (a malformed curve is named already)
-    for e in sorted(hit):
-        c = edges[e].curve
-        ent = model.entities.get(c) if c is not None else None
-        if ent is None or not ent.is_bspline_curve() or c in reported:
-            continue
-        reported.add(ent.id)
-        cause = touched_or_bad & _below(model, e)
-        why = f"#{min(cause)}" if cause else "a malformed entity"
-        problems.append(StepProblem(name, c, "transfer", f"left out: its EDGE_CURVE #{e} depends"
-                                    f" on {why}, which is malformed",
-                                    model.line_of(ent.start)))
-    present = {r.entity for r in recs if r.edge_entity in faced}
-    for e in sorted(faced):
-        c = edges[e].curve
-        ent = model.entities.get(c) if c is not None else None
-        if ent is None or not ent.is_bspline_curve() or c in reported:
-            continue
-        reported.add(ent.id)
-        f = faced[e]
-        cause = touched_or_bad & _below(model, f, depth=12)
-        why = f"#{min(cause)}" if cause else "a malformed entity"
-        how = ("" if c in present else
-               " (it did not come through)")
-        problems.append(StepProblem(name, c, "affected", f"its EDGE_CURVE #{e} bounds face #{f},"
-                                    f" which holds {why}, which is malformed: OCCT's healing of"
-                                    f" the face may have changed the edge's range{how}",
-                                    model.line_of(ent.start)))
-    kept = [r for r in recs if r.edge_entity not in hit]
-    present = {r.entity for r in kept}
-    for t in sorted(touched):
-        before = set(model.entities[t].refs) if t in model.entities else set()
-        after = {int(x) for x in re.findall(r"#(\d+)", edits.get(t, ""))[1:]}
-        for c in sorted(before - after):
-            ent = model.entities.get(c)
-            if ent is None or not ent.is_bspline_curve() or c in present or c in reported:
-                continue
-            reported.add(c)
-            problems.append(StepProblem(name, c, "transfer", f"left out: #{t}, which uses it,"
-                                        " is malformed", model.line_of(ent.start)))
-    for r in kept:  # face boundary / curve set curves (no EDGE_CURVE): the chain using them
-        if r.edge_entity is not None or r.entity is None or r.entity in reported:
-            continue
-        bad_users = _carriers_above(model, r.entity, refs) & above
-        if bad_users:
-            reported.add(r.entity)
-            u = min(bad_users)
-            problems.append(StepProblem(name, r.entity, "affected", f"#{u}"
-                                        f" {model.entities[u].types[0]}, which uses it, holds a"
-                                        " malformed entity: OCCT may have dropped or changed"
-                                        " its edges",
-                                        model.line_of(model.entities[r.entity].start)))
-    added = {r.made_from for r in kept if r.made_from is not None}
-    for f in sorted(above):
-        fe = model.entities.get(f)
-        if fe is None or not any(t in fe.parts for t in FACES):
-            continue
-        cause = touched_or_bad & _below(model, f, depth=12)
-        why = f"#{min(cause)}" if cause else "a malformed entity"
-        if f in added:
-            problems.append(StepProblem(name, f, "affected", f"the edge(s) OCCT added to face"
-                                        f" #{f} (which holds {why}, which is malformed) may"
-                                        " differ", model.line_of(fe.start)))
-        elif _may_be_closed(model, fe):
-            # OCCT's healing adds a seam to a face on a closed surface; on a face it healed
-            # (or dropped) that seam may be missing, and no entity of the file is its own
-            problems.append(StepProblem(name, f, "affected", f"{fe.types[0]} #{f} holds {why},"
-                                        " which is malformed: the seam OpenCASCADE's healing"
-                                        " adds to a face on a closed surface may be missing"
-                                        " or differ", model.line_of(fe.start)))
-    return kept
-
-
-def _may_be_closed(model: StepModel, face: Any) -> bool:
-    """A face whose surface is not a plane (one OCCT may close with a seam); also when its
-    surface is not in the file (it cannot be told)."""
-    for r in face.refs:
-        s = model.entities.get(r)
-        if s is not None and any(t in s.parts for t in ("FACE_BOUND", "FACE_OUTER_BOUND")):
-            continue
-        return s is None or "PLANE" not in s.parts
-    return True
-
-
-def _same_twice(model: StepModel) -> set[int]:
-    """The ids defined twice by the same statement (a duplicated line): nothing is changed."""
-    out = set()
-    for eid, start, end in model.duplicates:
-        e = model.entities.get(eid)
-        if e is not None and re.sub(r"\s+", "", model.text[start:end]) \
-                == re.sub(r"\s+", "", model.text[e.start:e.end]):
-            out.add(eid)
-    return out
-
-
-def _without_unknown(name: str, model: StepModel, recs: list[StepCurve],
-                     problems: list[StepProblem]) -> list[StepCurve]:
-    """In a file with problems, the curves OCCT made that no entity of the scan accounts for
-    (OCCT's parser also reads past what the scan could not: an unterminated string) are not
-    vouched for: left out, and said."""
-    on_edges = {ref.curve for ref in edge_curves(model).values()}
-
-    def known(r: StepCurve) -> bool:
-        if r.edge_entity in model.entities or r.made_from in model.entities:
-            return True  # (an edge of the curve no EDGE_CURVE of the file accounts for: not)
-        return r.entity in model.entities and r.entity not in on_edges
-
-    unknown = [r for r in recs if not known(r)]
-    if not unknown:
-        return recs
-    problems.append(StepProblem(name, None, "transfer", f"left out: {len(unknown)} curve(s)"
-                                " OpenCASCADE built that match no entity the scan could read"
-                                " (the file has problems)"))
-    return [r for r in recs if known(r)]
-
-
-def _name_the_missing(name: str, model: StepModel, recs: list[StepCurve], bad: dict[int, str],
-                      problems: list[StepProblem]) -> None:
-    """In a file with problems: each 3-D B-spline curve entity that gave no curve and that no
-    problem names yet (what used it may be the corrupted reference) becomes a problem."""
-    named = {p.entity for p in problems} | set(bad) | {r.entity for r in recs}
-    if not recs:  # nothing came through: neither did any face (nor a seam OCCT adds to one)
-        for e in model.entities.values():
-            if e.id not in named and any(t in e.parts for t in FACES):
-                problems.append(StepProblem(name, e.id, "transfer", f"{e.types[0]} did not come"
-                                            " through OCCT's transfer (nothing did)",
-                                            model.line_of(e.start)))
-    for e in model.entities.values():
-        if e.id in named or not e.is_bspline_curve():
-            continue
-        base = e.parts.get("B_SPLINE_CURVE") if e.complex else next(iter(e.parts.values()))
-        cps = base[2 if not e.complex else 1] if base and len(base) > 2 else None
-        first = model.entities.get(int(cps[0])) if isinstance(cps, list) and cps \
-            and isinstance(cps[0], Ref) else None
-        vals = first.parts.get("CARTESIAN_POINT") if first is not None else None
-        if not vals or not isinstance(vals[-1], list) or len(vals[-1]) != 3:
-            continue  # a pcurve's 2-D curve: never a record of its own
-        problems.append(StepProblem(name, e.id, "transfer", "this B-spline curve gave no curve:"
-                                    " nothing in the file uses it, or what used it is"
-                                    " malformed", model.line_of(e.start)))
-
-
-def _carriers_above(model: StepModel, eid: int, refs: dict[int, list[int]],
-                    depth: int = 8) -> set[int]:
-    """The entities that carry curve ``eid`` into a face boundary, walked up to the bounded
-    surface (not the sets above it, which hold other faces too)."""
-    out: set[int] = set()
-    frontier = [eid]
-    for _ in range(depth):
-        nxt = []
-        for x in frontier:
-            for u in refs.get(x, ()):
-                if u in out or u not in model.entities:
-                    continue
-                parts = model.entities[u].parts
-                if not _CARRIERS.intersection(parts) or "GEOMETRIC_SET" in parts \
-                        or "GEOMETRIC_CURVE_SET" in parts:
-                    continue
-                out.add(u)
-                if "CURVE_BOUNDED_SURFACE" not in parts:
-                    nxt.append(u)
-        frontier = nxt
-    return out
-
-
-def _below(model: StepModel, eid: int, depth: int = 6) -> set[int]:
-    out: set[int] = set()
-    frontier = [eid]
-    for _ in range(depth):
-        nxt = []
-        for r in frontier:
-            e = model.entities.get(r)
-            if e is None:
-                continue
-            for x in e.refs:
-                if x not in out:
-                    out.add(x)
-                    nxt.append(x)
-        frontier = nxt
-    return out | {eid}
 
 
 # -- OCCT in this process ----------------------------------------------------------------
@@ -673,10 +397,15 @@ def _named(name: str, reader: Any, omodel: Any, ids: list[int], model: StepModel
                                             " did not come through OCCT's transfer",
                                             model.line_of(model.entities[f].start)))
     expected: dict[int, str] = {}
+    pcurve_only = {}
     for ref in edges.values():
         if any(v.endswith(" PCURVE") for v in ref.via):
-            continue  # OCCT computes the 3-D curve of a pcurve-only edge: not the 2-D entity
+            pcurve_only[ref.edge] = ref  # OCCT computes its 3-D curve: not the 2-D entity
+            continue
         expected.setdefault(ref.curve or 0, f"EDGE_CURVE #{ref.edge}")
+    if pcurve_only and edge_index and shape is not None:
+        _name_lost_pcurve_edges(name, model, pcurve_only, out, tr, shape, edge_index, bad,
+                                problems)
     for c, holder in set_curves(model).items():
         e = model.entities.get(c)
         if e is not None and "B_SPLINE_CURVE_WITH_KNOTS" in e.parts:  # (matched by its data)
@@ -688,34 +417,6 @@ def _named(name: str, reader: Any, omodel: Any, ids: list[int], model: StepModel
         problems.append(StepProblem(name, c, "transfer", f"the B-spline curve of {user} did not"
                                     " come through OCCT's transfer", model.line_of(e.start)))
     return out
-
-
-#: Entities that carry a curve into a face boundary or a set, walked up from the curve.
-_CARRIERS = frozenset({"SURFACE_CURVE", "SEAM_CURVE", "INTERSECTION_CURVE",
-                       "BOUNDED_SURFACE_CURVE", "TRIMMED_CURVE", "PCURVE",
-                       "DEFINITIONAL_REPRESENTATION", "COMPOSITE_CURVE_SEGMENT",
-                       "COMPOSITE_CURVE", "BOUNDARY_CURVE", "OUTER_BOUNDARY_CURVE",
-                       "COMPOSITE_CURVE_ON_SURFACE", "CURVE_BOUNDED_SURFACE",
-                       "GEOMETRIC_CURVE_SET", "GEOMETRIC_SET", "OFFSET_CURVE_3D"})
-
-
-def _via(model: StepModel, eid: int, refs: dict[int, list[int]], depth: int = 5) -> str | None:
-    """``"#136 SURFACE_CURVE < #137 COMPOSITE_CURVE_SEGMENT < ..."``: the chain of
-    entities that uses curve ``eid`` (first user at each step), up to a face or a set."""
-    chain = []
-    cur = eid
-    for _ in range(depth):
-        users = [u for u in refs.get(cur, ()) if u in model.entities
-                 and _CARRIERS.intersection(model.entities[u].parts)]
-        if not users:
-            break
-        cur = users[0]
-        u = model.entities[cur]
-        kind = next((t for t in u.types if t in _CARRIERS), u.types[0])
-        chain.append(f"#{cur} {kind}")
-        if kind in ("CURVE_BOUNDED_SURFACE", "GEOMETRIC_CURVE_SET", "GEOMETRIC_SET"):
-            break
-    return " < ".join(chain) if chain else None
 
 
 # -- OCCT in a child process -------------------------------------------------------------
