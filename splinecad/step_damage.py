@@ -13,7 +13,7 @@ from __future__ import annotations
 import re
 from typing import Any
 
-from .step_graph import edge_curves
+from .step_graph import edge_curves, walk_down
 from .step_match import FACES, face_edges
 from .step_records import StepCurve, StepProblem
 from .step_syntax import Ref, StepModel
@@ -51,10 +51,9 @@ def _without_repaired(name: str, model: StepModel, recs: list[StepCurve], touche
     reported: set[int] = set(touched_or_bad)  # (a malformed curve is named already)
     for e in sorted(hit):
         c = edges[e].curve
-        ent = model.entities.get(c) if c is not None else None
-        if ent is None or not ent.is_bspline_curve() or c in reported:
+        ent = _unreported_bspline(model, c, reported)
+        if ent is None:
             continue
-        reported.add(ent.id)
         cause = touched_or_bad & _below(model, e)
         why = f"#{min(cause)}" if cause else "a malformed entity"
         problems.append(StepProblem(name, c, "transfer", f"left out: its EDGE_CURVE #{e} depends"
@@ -63,10 +62,9 @@ def _without_repaired(name: str, model: StepModel, recs: list[StepCurve], touche
     present = {r.entity for r in recs if r.edge_entity in faced}
     for e in sorted(faced):
         c = edges[e].curve
-        ent = model.entities.get(c) if c is not None else None
-        if ent is None or not ent.is_bspline_curve() or c in reported:
+        ent = _unreported_bspline(model, c, reported)
+        if ent is None:
             continue
-        reported.add(ent.id)
         f = faced[e]
         cause = touched_or_bad & _below(model, f, depth=12)
         why = f"#{min(cause)}" if cause else "a malformed entity"
@@ -119,6 +117,15 @@ def _without_repaired(name: str, model: StepModel, recs: list[StepCurve], touche
                                         " adds to a face on a closed surface may be missing"
                                         " or differ", model.line_of(fe.start)))
     return kept
+
+
+def _unreported_bspline(model: StepModel, c: int | None, reported: set[int]) -> Any:
+    """The B-spline curve entity ``c`` if no problem names it yet (then it is marked)."""
+    ent = model.entities.get(c) if c is not None else None
+    if ent is None or not ent.is_bspline_curve() or ent.id in reported:
+        return None
+    reported.add(ent.id)
+    return ent
 
 
 def _may_be_closed(model: StepModel, face: Any) -> bool:
@@ -175,18 +182,10 @@ def _name_the_detached(name: str, model: StepModel, recs: list[StepCurve],
             and r.entity not in named]
     if not todo:
         return
-    reached: set[int] = set()
-    stack = [e.id for e in model.entities.values()
-             if any(t.endswith("REPRESENTATION") and t != "DEFINITIONAL_REPRESENTATION"
-                    for t in e.parts)]
-    while stack:
-        x = stack.pop()
-        if x in reached:
-            continue
-        reached.add(x)
-        e = model.entities.get(x)
-        if e is not None and "EDGE_CURVE" not in e.parts:
-            stack.extend(r for r in e.refs if r not in reached)
+    reps = [e.id for e in model.entities.values()
+            if any(t.endswith("REPRESENTATION") and t != "DEFINITIONAL_REPRESENTATION"
+                   for t in e.parts)]
+    reached = walk_down(model, reps, lambda e: "EDGE_CURVE" not in e.parts)
     # a shell some of whose faces are gone: OCCT heals the shell that is left as a whole,
     # and the ranges of the edges of its other faces may change too
     gapped: dict[int, tuple[int, int]] = {}

@@ -20,12 +20,13 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
 
 from .step_syntax import Entity, Ref, StepModel, Str
 
-__all__ = ["EdgeRef", "Owner", "edge_curves", "set_curves", "curve_users", "owners"]
+__all__ = ["EdgeRef", "Owner", "edge_curves", "set_curves", "curve_users", "owners", "walk_down"]
 
 #: Curve entities whose first curve parameter is the 3-D curve they stand for.
 _CURVE_WRAPPERS = {"SURFACE_CURVE": 1, "SEAM_CURVE": 1, "INTERSECTION_CURVE": 1,
@@ -162,25 +163,29 @@ def owners(model: StepModel) -> dict[int, Owner]:
     return out
 
 
-def _edges_below(model: StepModel, top: Entity) -> list[int]:
-    seen = {top.id}
-    stack = list(top.refs)
-    edges = []
+def walk_down(model: StepModel, starts: Iterable[int],
+              descend: Callable[[Entity], bool]) -> set[int]:
+    """Every id reached from ``starts`` through references, going on below an entity only
+    where ``descend(entity)`` (ids the file does not define are reached, not gone below)."""
+    seen: set[int] = set()
+    stack = list(starts)
     while stack:
         r = stack.pop()
         if r in seen:
             continue
         seen.add(r)
         e = model.entities.get(r)
-        if e is None:
-            continue
-        if "EDGE_CURVE" in e.parts:
-            edges.append(r)
-            continue
-        if _STOP.intersection(e.parts):
-            continue
-        stack.extend(e.refs)
-    return edges
+        if e is not None and descend(e):
+            stack.extend(x for x in e.refs if x not in seen)
+    return seen
+
+
+def _edges_below(model: StepModel, top: Entity) -> list[int]:
+    seen = walk_down(model, [r for r in top.refs if r != top.id],
+                     lambda e: e.id != top.id and "EDGE_CURVE" not in e.parts
+                     and not _STOP.intersection(e.parts))
+    return sorted(r for r in seen if r in model.entities
+                  and "EDGE_CURVE" in model.entities[r].parts)
 
 
 def _product_of(model: StepModel, solid: int, refs: dict[int, list[int]]) -> str | None:

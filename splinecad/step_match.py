@@ -21,6 +21,7 @@ import numpy as np
 from .bspline import BSplineCurve
 from .errors import SplineError
 from .occ import EdgeCurve
+from .step_graph import walk_down
 from .step_syntax import StepModel, bspline_data
 
 __all__ = ["occt_ids", "face_edges", "FaceFinder", "entity_curves", "scan_curves", "match",
@@ -112,23 +113,12 @@ FACES = ("ADVANCED_FACE", "FACE_SURFACE")
 
 def face_edges(model: StepModel, face: int) -> set[int]:
     """The EDGE_CURVE ids of a face's loops."""
-    out: set[int] = set()
-    stack = list(model.entities[face].refs)
-    seen: set[int] = set()
-    while stack:
-        r = stack.pop()
-        if r in seen:
-            continue
-        seen.add(r)
-        e = model.entities.get(r)
-        if e is None:
-            continue
-        if "EDGE_CURVE" in e.parts:
-            out.add(r)
-        elif any(t in e.parts for t in ("FACE_BOUND", "FACE_OUTER_BOUND", "EDGE_LOOP",
-                                         "ORIENTED_EDGE")):
-            stack.extend(e.refs)
-    return out
+    seen = walk_down(model, model.entities[face].refs,
+                     lambda e: any(t in e.parts for t in _LOOPS))
+    return {r for r in seen if r in model.entities and "EDGE_CURVE" in model.entities[r].parts}
+
+
+_LOOPS = ("FACE_BOUND", "FACE_OUTER_BOUND", "EDGE_LOOP", "ORIENTED_EDGE")
 
 
 class FaceFinder:

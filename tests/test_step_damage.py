@@ -23,16 +23,13 @@ from splinecad.errors import StepFileError
 pytest.importorskip("OCP")
 from splinecad import step  # noqa: E402
 from splinecad.step_syntax import scan  # noqa: E402
-from splinecad.validation.step_edits import compare, fingerprints  # noqa: E402
 
 
 def _compare(src: Path, edited: Path) -> tuple[Any, dict[str, list[str]]]:
-    clean = fingerprints(step.read_step(src))
-    col = step.read_step(edited, errors="collect")
-    model = scan(edited.read_bytes())
-    named = {p.entity for p in col.problems if p.entity is not None}
-    return col, compare(clean, fingerprints(col.curves), named,
-                        set(model.entities) | set(model.broken))
+    from splinecad.validation.step_edits import compare_read, fingerprints
+
+    col, _, diff = compare_read(fingerprints(step.read_step(src)), edited)
+    return col, diff
 
 
 def _without(text: str, eid: int) -> str:

@@ -392,14 +392,10 @@ def test_converted_records_name_their_entity(step_corpus: list[Path]) -> None:
 
 # -- corruptions OCCT's parser reads differently from the scan ---------------------------
 def _compare(src: Path, edited: Path) -> tuple[Any, dict[str, list[str]]]:
-    from splinecad.validation.step_edits import compare, fingerprints
+    from splinecad.validation.step_edits import compare_read, fingerprints
 
-    clean = fingerprints(step.read_step(src))
-    col = step.read_step(edited, errors="collect")
-    model = scan(edited.read_bytes())
-    named = {p.entity for p in col.problems if p.entity is not None}
-    return col, compare(clean, fingerprints(col.curves), named,
-                        set(model.entities) | set(model.broken))
+    col, _, diff = compare_read(fingerprints(step.read_step(src)), edited)
+    return col, diff
 
 
 def test_statements_merged_or_defined_twice_lose_no_unnamed_curve(step_corpus: list[Path],
