@@ -46,7 +46,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-__all__ = ["generate", "fingerprints", "run_edits", "main"]
+__all__ = ["generate", "fingerprints", "compare", "compare_read", "run_edits", "main"]
 
 KINDS = ("trunc", "del", "dup", "delim", "retype")
 _REF = re.compile(r"#(\d+)")
@@ -147,21 +147,30 @@ def compare(clean: dict[str, list[str]], got: dict[str, list[str]], named: set[i
     return out
 
 
+def compare_read(clean: dict[str, list[str]], path: Path
+                 ) -> tuple[Any, dict[str, list[str]], dict[str, list[str]]]:
+    """``read_step(path, errors="collect")``, its :func:`fingerprints` and their
+    :func:`compare` with ``clean`` (the fingerprints of the file before the edit)."""
+    from splinecad import step
+    from splinecad.step_syntax import scan
+
+    col = step.read_step(path, errors="collect")
+    got = fingerprints(col.curves)
+    named = {p.entity for p in col.problems if p.entity is not None}
+    model = scan(path.read_bytes())
+    return col, got, compare(clean, got, named, set(model.entities) | set(model.broken))
+
+
 def _judge(path: Path, clean: dict[str, list[str]], entity: int | None) -> dict[str, Any]:
     """One ``errors="collect"`` read: ``read_step(path)`` raises exactly when it lists
     problems, with the message :func:`splinecad.step_read._fail` makes of them."""
-    from splinecad import step
     from splinecad.step_read import _fail
-    from splinecad.step_syntax import scan
 
     out: dict[str, Any] = {}
-    col = step.read_step(path, errors="collect")
-    got = fingerprints(col.curves)
+    col, got, diff = compare_read(clean, path)
+    named = {p.entity for p in col.problems if p.entity is not None}
     out["raised"] = str(_fail(path, col.problems)) if col.problems else ""
     out["read"] = got == clean
-    named = {p.entity for p in col.problems if p.entity is not None}
-    model = scan(path.read_bytes())
-    diff = compare(clean, got, named, set(model.entities) | set(model.broken))
     out["lost"] = diff["lost"]
     out["named"] = len(diff["named"])
     out["absent"] = len(diff["absent"])
@@ -227,11 +236,13 @@ def classify(res: dict[str, Any], path: Path, entity: int | None) -> str:
 def run_edits(files: list[Path], n: int, seed: int = 1, timeout: float = 120.0,
               folder: Path | None = None, kinds: tuple[str, ...] = KINDS,
               progress: bool = False,
-              on_row: Callable[[list[dict[str, Any]]], None] | None = None
-              ) -> list[dict[str, Any]]:
+              on_row: Callable[[list[dict[str, Any]]], None] | None = None,
+              rounds: tuple[int, int] | None = None) -> list[dict[str, Any]]:
     """``n`` edits spread over ``files``, each judged in a forked child; one row per edit.
     The files take turns (edit k of every file, then edit k + 1), so that a run stopped
-    early has covered every file; ``on_row(rows)`` is called after each edit."""
+    early has covered every file; ``on_row(rows)`` is called after each edit.
+    ``rounds=(a, b)``: only the edits k with a <= k < b of each file (the same edits as in
+    the whole run: a large run split into chunks that run apart)."""
     from splinecad import step
 
     own = folder is None
@@ -244,7 +255,8 @@ def run_edits(files: list[Path], n: int, seed: int = 1, timeout: float = 120.0,
         if count:
             text = f.read_text(encoding="latin-1")
             plans.append((f, fingerprints(step.read_step(f)), generate(text, count, seed, kinds)))
-    for k in range(max(per, default=0)):
+    lo, hi = rounds if rounds is not None else (0, max(per, default=0))
+    for k in range(lo, min(hi, max(per, default=0))):
         for f, clean, edits in plans:
             if k >= len(edits):
                 continue
@@ -276,7 +288,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--timeout", type=float, default=120.0)
     ap.add_argument("--json", type=Path, help="write every row here")
+    ap.add_argument("--rounds", type=str, default=None, metavar="A:B",
+                    help="only the edit rounds A <= k < B of each file (a chunk of the run)")
     args = ap.parse_args(argv)
+    rounds = None
+    if args.rounds:
+        a, _, b = args.rounds.partition(":")
+        rounds = (int(a or 0), int(b) if b else 1 << 30)
     files = args.files or sorted(
         p for p in (Path(__file__).resolve().parents[2] / "shared" / "corpus" / "step").glob("*")
         if p.suffix.lower() in (".step", ".stp"))
@@ -288,7 +306,8 @@ def main(argv: list[str] | None = None) -> int:
             tmp.write_text(json.dumps(rows, indent=1))
             tmp.replace(args.json)
 
-    rows = run_edits(files, args.edits, args.seed, args.timeout, progress=True, on_row=save)
+    rows = run_edits(files, args.edits, args.seed, args.timeout, progress=True, on_row=save,
+                     rounds=rounds)
     wall = time.perf_counter() - t0
     counts = Counter(r["outcome"] for r in rows)
     by_kind = Counter((r["kind"], r["outcome"]) for r in rows)
