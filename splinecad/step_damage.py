@@ -189,10 +189,13 @@ def _name_the_detached(name: str, model: StepModel, recs: list[StepCurve],
     # a shell some of whose faces are gone: OCCT heals the shell that is left as a whole,
     # and the ranges of the edges of its other faces may change too
     gapped: dict[int, tuple[int, int]] = {}
+    dropped = {p.entity for p in problems if p.kind == "transfer" and p.entity is not None
+               and p.entity in model.entities
+               and any(t in model.entities[p.entity].parts for t in FACES)}
     for sh in model.entities.values():
         if not any(t in sh.parts for t in ("CLOSED_SHELL", "OPEN_SHELL", "CONNECTED_FACE_SET")):
             continue
-        gone = [f for f in sh.refs if f not in model.entities]
+        gone = [f for f in sh.refs if f not in model.entities or f in dropped]
         for f in sh.refs if gone else ():
             if f in model.entities:
                 for ec in face_edges(model, f):
@@ -207,7 +210,8 @@ def _name_the_detached(name: str, model: StepModel, recs: list[StepCurve],
             problems.append(StepProblem(name, ed, "affected", f"EDGE_CURVE #{ed} bounds a face of"
                                         f" #{shell} {model.entities[shell].types[0]}, whose face"
                                         f" #{face}"
-                                        " is missing (cut off, deleted or malformed): OCCT heals"
+                                        " is missing (cut off, deleted, malformed or not"
+                                        " transferred): OCCT heals"
                                         " the shell that is left, so the edge's range may"
                                         " differ", model.line_of(model.entities[ed].start)))
             continue

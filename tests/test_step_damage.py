@@ -208,3 +208,37 @@ def test_faces_holding_a_malformed_entity_name_their_seam(tmp_path: Path) -> Non
               if any("CYLINDRICAL_SURFACE" in model.entities[r].parts for r in e.refs)}
     assert on_cyl and on_cyl <= seams, (on_cyl, col.problems)
     assert not seams - on_cyl  # (the two planes: no seam)
+
+
+def test_edges_of_a_shell_missing_a_face_are_named(tmp_path: Path) -> None:
+    """A closed shell one of whose faces is gone (deleted, cut off, or not transferred by
+    OCCT): OCCT heals the shell that is left as a whole, and the ranges of the edges of its
+    other faces may change (by an ulp on the corpus: trj6 with one point of a surface
+    deleted).  Every record of that shell is named."""
+    cq = pytest.importorskip("cadquery")
+    src = tmp_path / "spline.step"
+    shape = cq.Workplane().spline([(0, 0), (1, 1), (2, 0.5)], includeCurrent=False).close()
+    cq.exporters.export(shape.extrude(1), str(src))
+    text = src.read_text()
+    model = scan(text)
+    recs = step.read_step(src)
+    assert len(recs) >= 2 and all(r.edge_entity is not None for r in recs)
+    (shell,) = [e for e in model.entities.values() if "CLOSED_SHELL" in e.parts]
+    on = {r.edge_entity for r in recs}
+    # a face none of whose edges is a B-spline record: the records stay, their shell is gapped
+    face = next(f for f in shell.refs if not on & _face_edges(model, f))
+    bad = tmp_path / "bad.step"
+    bad.write_text(_without(text, face))
+    col, diff = _compare(src, bad)
+    assert diff["lost"] == [], (diff, col.problems)
+    named = {p.entity: p.reason for p in col.problems if p.kind == "affected"}
+    for r in col.curves:
+        assert r.edge_entity in named or r.entity in named, (r, col.problems)
+    gapped = [why for why in named.values() if f"whose face #{face}" in why]
+    assert gapped, col.problems
+
+
+def _face_edges(model: Any, face: int) -> set[int]:
+    from splinecad.step_match import face_edges
+
+    return face_edges(model, face)
