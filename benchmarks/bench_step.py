@@ -44,6 +44,23 @@ named by their face), 1197 curves:
   load 17.4 before / 16.7 after): 38.5 s wall, 15.7 s of CPU (``/usr/bin/time -v``: user
   15.0 s + system 0.6 s), exit 0 -- within the 30 s target on 2 idle cores;
 - tiny file: warm worker 36.8 ms, in-process 19.2 ms (17.6 ms of isolation per file).
+
+Re-measured 2026-12-15 16:50-16:58 UTC (``python benchmarks/bench_step.py``, load average
+14.2 before, 10.7 after, 2 cores, two ``step_edits`` runs of the same session going; code of
+branch ``step`` 857d51e: truncated files read, twin curves, seams and healed shells named),
+1218 curves:
+
+- per file (wall, loaded): scan 0.10-3.9 s (0.5 MB/s), 2.4-7.9x OCCT's C++ parser
+  (2.4 MB/s); ``read_step`` 0.27-16.5 s; in-process audit fit ~ -2.5 s + 29 ms per curve +
+  13.7 s per MB -- the negative intercept says the fit is load noise at this load, not a
+  growth model (no quiet-machine fit was possible this session: the load never fell
+  below ~8);
+- whole corpus through the isolated workers: 134.5 s with 1 job, 75.3 s with 2 jobs (wall,
+  under that load); ``/usr/bin/time -v splinecad validate ../shared/corpus/step
+  --no-pictures`` (16:49:14-16:50:16 UTC, load 12.0 before / 14.0 after): 62.5 s wall,
+  16.0 s of CPU (user 15.3 s + system 0.7 s, workers included), exit 0 -- about 8 s per
+  core, within the 30 s target on 2 idle cores (not measured idle);
+- tiny file: warm worker 84.0 ms, in-process 65.7 ms (18.3 ms of isolation per file).
 """
 
 from __future__ import annotations

@@ -225,6 +225,22 @@ def _name_the_detached(name: str, model: StepModel, recs: list[StepCurve],
                                     model.line_of(model.entities[ed].start)))
 
 
+def _name_used_by_broken(name: str, model: StepModel, recs: list[StepCurve],
+                         problems: list[StepProblem]) -> None:
+    """Each B-spline curve record whose entity a statement the scan could not parse refers
+    to is named: that use of it is lost or changed in OCCT's transfer (and a record that
+    still carries its id may be an equal curve of another entity)."""
+    named = {p.entity for p in problems}
+    have = {r.entity for r in recs if r.entity is not None}
+    for bid, (start, end, _) in sorted(model.broken.items()):
+        used = {int(x) for x in re.findall(r"#(\d+)", model.text[start:end])} - {bid}
+        for c in sorted(used & have - named):
+            named.add(c)
+            problems.append(StepProblem(name, c, "affected", f"#{bid}, which uses it, is"
+                                        " malformed: OCCT may have dropped or changed that use"
+                                        " of it", model.line_of(model.entities[c].start)))
+
+
 def _name_the_missing(name: str, model: StepModel, recs: list[StepCurve], bad: dict[int, str],
                       problems: list[StepProblem]) -> None:
     """In a file with problems: each 3-D B-spline curve entity that gave no curve and that no

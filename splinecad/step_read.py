@@ -42,6 +42,7 @@ from .step_damage import (
     _name_lost_pcurve_edges,
     _name_the_detached,
     _name_the_missing,
+    _name_used_by_broken,
     _same_twice,
     _via,
     _without_repaired,
@@ -212,6 +213,7 @@ def read_step(path: str | os.PathLike[str], *, periodic: bool = True, convert: b
     if problems:
         recs = _without_unknown(name, model, recs, problems)
         _name_the_detached(name, model, recs, problems)
+        _name_used_by_broken(name, model, recs, problems)
         _name_the_missing(name, model, recs, bad, problems)
     if periodic:
         from .step import _as_closed
@@ -358,7 +360,9 @@ def _named(name: str, reader: Any, omodel: Any, ids: list[int], model: StepModel
             # each record goes to the entity with the fewest so far (the first of those), so
             # that N equal entities give N named records, not one entity N times; a curve of
             # an EDGE_CURVE gets its records through the edge, so it comes last
-            eid = min(same, key=lambda c: (c in on_edges, taken[c])) if same else None
+            # (an entity nothing in the scan uses, e.g. its user is malformed, comes after)
+            eid = min(same, key=lambda c: (c in on_edges, c not in refs, taken[c])) \
+                if same else None
         if eid in bad or (ref is not None and ref.curve in bad):
             continue  # the placeholder of a bad entity
         if edge_id is None and faces is not None and (eid is None or eid not in set_curves_):

@@ -67,6 +67,17 @@ def test_equal_curves_keep_their_own_entities(tmp_path: Path) -> None:
     assert diff["lost"] == [], (diff, col.problems)
     assert [r.entity for r in col.curves] == [min(ids)]
     assert second in {p.entity for p in col.problems}
+    # the first one's user malformed (a ',' turned into '='): the scan cannot parse it, so
+    # the record left is the second's, and the first is named (OCCT's was matched by data)
+    (trim1,) = [e for e in model.entities.values() if min(ids) in e.refs]
+    stmt = text[trim1.start:trim1.end]
+    broken = tmp_path / "broken.step"
+    at = [i for i, ch in enumerate(stmt) if ch == ","][1]
+    broken.write_text(text.replace(stmt, stmt[:at] + "=" + stmt[at + 1:], 1))
+    assert trim1.id in scan(broken.read_text()).broken
+    col, diff = _compare(src, broken)
+    assert diff["lost"] == [], (diff, col.problems)
+    assert [r.entity for r in col.curves] == [second], col.curves
 
 
 @pytest.mark.parametrize("where", ["mid-entity", "mid-string", "mid-number",
