@@ -365,26 +365,26 @@ class CurveOperations:
             tau2 = np.repeat(d, m + 1)
             n2 = tau2.size - int(m[0] + 1)
             ext2 = _knots.periodic_extension(tau2, p + 1, n2)
-            if self._exact_seam():  # spans of the neighbouring periods shifted exactly
-                hom = _elevate.elevate_once(self._op_hom(), self._knots, p, data["bp"],
-                                            data["bpidx"], ext2, n2, self.period or 0.0,
-                                            rational=self._weights is not None)
-                return self._op_closed_from_hom(hom, tau2, p + 1)
-            # otherwise the curve as an open B-spline on a wider periodic extension of its
-            # knots: the new knots outside the domain are then knots of it (the same floats
+            # the curve as an open B-spline on a wider periodic extension of its knots:
+            # the new knots outside the domain are then knots of it (the same floats
             # tau[r] + q * period), so no span is shifted by a period, which need not be
             # exact in floating point (a seam at -1 with a period of 5e16)
             n = self._n_cyclic
             wide = 2 * p + 2
             big = _knots.periodic_extension(tau, wide, n)
             n_big = big.size - p - 1
-            hom_big = self._op_hom()[(np.arange(n_big) - wide + p) % n]
+            hom_big = np.ascontiguousarray(self._op_hom()[(np.arange(n_big) - wide + p) % n])
+            rational = self._weights is not None
+            if self._exact_seam():  # spans of the neighbouring periods shifted exactly
+                hom = _elevate.elevate_once(self._op_hom(), self._knots, p, data["bp"],
+                                            data["bpidx"], ext2, n2, self.period or 0.0,
+                                            rational=rational, open_form=(hom_big, big))
+                return self._op_closed_from_hom(hom, tau2, p + 1)
             dom = big[p: n_big + 1]
             starts = np.flatnonzero(np.diff(dom) > 0)
             bp = np.ascontiguousarray(np.concatenate([dom[starts], dom[-1:]]))
             bpidx = np.ascontiguousarray((starts + p).astype(np.int64))
-            hom = _elevate.elevate_once(np.ascontiguousarray(hom_big), big, p, bp, bpidx,
-                                        ext2, n2, rational=self._weights is not None)
+            hom = _elevate.elevate_once(hom_big, big, p, bp, bpidx, ext2, n2, rational=rational)
             return self._op_closed_from_hom(hom, tau2, p + 1)
         d, m = _knots.multiplicities(self._knots)
         k2 = np.repeat(d, m + 1)
