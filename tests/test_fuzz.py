@@ -28,18 +28,11 @@ from splinecad.validation.fuzz.worker import FAILURE_KINDS, base_namespace, run_
 SLICE_SEED = 20261215
 SLICE_INPUTS = 300
 
-_ITEM_ELEV = ("issue 10, elevate_degree of rational curves whose weights span more than the"
-              " float blossom resolves, beyond the exact fallback's EXACT_WORK_LIMIT (refused"
-              " with WeightsError / NonFiniteError)")
-_ITEM_STEP = "issue 9, STEP reading (mutated text crashes OCCT, short domains lost)"
-
 #: (kind, function prefix, signature prefix, the open item it waits for): what the
-#: held-out runs (seeds 73331 and 61843) still find after the issue-10 fixes
-KNOWN_OPEN: list[tuple[str, str, str, str]] = [
-    ("wrong-result", "BSplineCurve.elevate_degree", "refuses a valid input", _ITEM_ELEV),
-    ("wrong-result", "step.", "", _ITEM_STEP),
-    ("crash", "step.read_step", "", _ITEM_STEP),
-]
+#: held-out runs still find after the issue-10 fixes.  Empty since the run on seed
+#: 97804 (README, Reliability): its elevate_degree refusals are fixed and it found no
+#: STEP crash or STEP wrong result (the open issue-9 entries were dropped with it)
+KNOWN_OPEN: list[tuple[str, str, str, str]] = []
 
 
 def known_item(f: dict) -> str | None:

@@ -213,13 +213,18 @@ def _reference(curve: BSplineCurve, u: Any, n: int, side: str) -> Reference:
     for k in range(n + 1):
         v = []
         b = []
+        # the weight's derivatives above the degree are exact zeros (value and magnitude:
+        # _derivative_levels), so their terms are too: the sum stops at i = p, which
+        # makes D^0..D^n O(n p) instead of O(n^2) big binomials (derivatives(t, 1100) of
+        # a rational line took the referee 21 s, a "hang": seed 97804 inputs 2716, 54252)
+        binom = [comb(k, i) for i in range(min(k, p) + 1)]
         for c in range(dim):
             acc = hv[k][c]
             mag = hm[k][c]
-            for i in range(1, k + 1):
-                acc -= comb(k, i) * wd[i] * vals[k - i][c]
-                mag += comb(k, i) * (abs(wd[i]) + wm[i]) * (abs(vals[k - i][c]) + bnds[k - i][c]
-                                                           / gamma)
+            for i in range(1, min(k, p) + 1):
+                acc -= binom[i] * wd[i] * vals[k - i][c]
+                mag += binom[i] * (abs(wd[i]) + wm[i]) * (abs(vals[k - i][c]) + bnds[k - i][c]
+                                                         / gamma)
             v.append(acc / w0)
             b.append(gamma * (mag / w0 + (pmax[c] if k == 0 else 0))
                      + gamma / EPS * TINY_SUB * max(MPF(1), ha[k]) * max(MPF(1), 1 / w0))

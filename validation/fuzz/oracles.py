@@ -692,13 +692,30 @@ def _equal_as_occt_holds(back: BSplineCurve, c: BSplineCurve) -> bool:
         and np.array_equal(back.periodic_control_points, c.periodic_control_points))
 
 
+def _reperiodized(back: BSplineCurve, c: BSplineCurve) -> bool:
+    """``read_step(periodic=True)`` documents that it turns an open curve whose arrays are
+    exactly the unwrapped arrays of a closed one into that closed curve (the same
+    knots, control points and weights bit for bit, the same geometry on the same
+    domain): an open unclamped curve whose first ``degree`` control points equal its
+    last ones is such a curve (seed 97804 inputs 10041 and 21542: every control point
+    equal, uniform knots), so it comes back closed, not changed."""
+    if c.is_periodic or not back.is_periodic:
+        return False
+    w, bw = c.weights, back.weights
+    if (w is None) != (bw is None):
+        return False
+    return (np.array_equal(back.knots, c.knots)
+            and np.array_equal(back.control_points, c.control_points)
+            and (w is None or bw is None or np.array_equal(bw, w)))
+
+
 def step_check(ns: dict[str, Any], args: dict[str, Any]) -> list[Problem]:
     c = ns["c"]
     recs = ns["result"]
     if len(recs) != 1:
         return [(WRONG, "STEP round trip: curve count changed", f"{len(recs)} curves read back")]
     back = recs[0].curve
-    if back != c and not _equal_as_occt_holds(back, c):
+    if back != c and not _equal_as_occt_holds(back, c) and not _reperiodized(back, c):
         same_knots = np.array_equal(back.knots, c.knots) if back.knots.shape == c.knots.shape \
             else False
         return [(WRONG, "STEP round trip: curve changed", f"knots equal: {same_knots}")]
