@@ -180,7 +180,8 @@ def _name_the_detached(name: str, model: StepModel, recs: list[StepCurve],
     named = {p.entity for p in problems}
     todo = [r for r in recs if r.edge_entity is not None and r.edge_entity not in named
             and r.entity not in named]
-    if not todo:
+    seams = [r for r in recs if r.made_from is not None and r.made_from not in named]
+    if not todo and not seams:
         return
     reps = [e.id for e in model.entities.values()
             if any(t.endswith("REPRESENTATION") and t != "DEFINITIONAL_REPRESENTATION"
@@ -189,6 +190,7 @@ def _name_the_detached(name: str, model: StepModel, recs: list[StepCurve],
     # a shell some of whose faces are gone: OCCT heals the shell that is left as a whole,
     # and the ranges of the edges of its other faces may change too
     gapped: dict[int, tuple[int, int]] = {}
+    faces: dict[int, tuple[int, int]] = {}
     dropped = {p.entity for p in problems if p.kind == "transfer" and p.entity is not None
                and p.entity in model.entities
                and any(t in model.entities[p.entity].parts for t in FACES)}
@@ -198,8 +200,19 @@ def _name_the_detached(name: str, model: StepModel, recs: list[StepCurve],
         gone = [f for f in sh.refs if f not in model.entities or f in dropped]
         for f in sh.refs if gone else ():
             if f in model.entities:
+                faces.setdefault(f, (sh.id, gone[0]))
                 for ec in face_edges(model, f):
                     gapped.setdefault(ec, (sh.id, gone[0]))
+    for r in seams:  # an edge OCCT added to a face of such a shell (a seam)
+        mf = r.made_from
+        if mf is not None and mf in faces and mf not in named:
+            named.add(mf)
+            shell, face = faces[mf]
+            problems.append(StepProblem(name, mf, "affected", f"the edge(s) OCCT added to face"
+                                        f" #{mf} may differ: its shell #{shell} misses face"
+                                        f" #{face} (cut off, deleted, malformed or not"
+                                        " transferred), and OCCT heals the shell that is left",
+                                        model.line_of(model.entities[mf].start)))
     for r in todo:
         ed = r.edge_entity
         if ed is None or ed in named or ed not in model.entities:
@@ -227,14 +240,16 @@ def _name_the_detached(name: str, model: StepModel, recs: list[StepCurve],
 
 def _name_used_by_broken(name: str, model: StepModel, recs: list[StepCurve],
                          problems: list[StepProblem]) -> None:
-    """Each B-spline curve record whose entity a statement the scan could not parse refers
-    to is named: that use of it is lost or changed in OCCT's transfer (and a record that
-    still carries its id may be an equal curve of another entity)."""
+    """Each record whose curve entity or ``EDGE_CURVE`` a statement the scan could not parse
+    refers to is named: that use of it is lost or changed in OCCT's transfer (a record that
+    still carries its id may be an equal curve of another entity; an edge of two faces, one
+    of them healed, may get another range)."""
     named = {p.entity for p in problems}
-    have = {r.entity for r in recs if r.entity is not None}
+    have = {r.entity for r in recs if r.entity is not None} \
+        | {r.edge_entity for r in recs if r.edge_entity is not None}
     for bid, (start, end, _) in sorted(model.broken.items()):
         used = {int(x) for x in re.findall(r"#(\d+)", model.text[start:end])} - {bid}
-        for c in sorted(used & have - named):
+        for c in sorted(used & have - named):  # (a curve, or an EDGE_CURVE: its face's use)
             named.add(c)
             problems.append(StepProblem(name, c, "affected", f"#{bid}, which uses it, is"
                                         " malformed: OCCT may have dropped or changed that use"

@@ -310,6 +310,9 @@ def _same_up_to_scale(q: np.ndarray, pts: np.ndarray) -> bool:
     top, qt = float(np.abs(pts).max()), float(np.abs(q).max())
     if qt == 0.0 or top == 0.0:
         return bool(qt == top)
+    if abs(top / qt - 1.0) < 1e-9:
+        return False  # (no unit to convert: OCCT copies the values bit for bit; a curve only
+        # that close is another one, e.g. one OCCT's healing made next to it)
     return bool(np.allclose(q * (top / qt), pts, rtol=0, atol=1e-12 * top))
 
 
@@ -333,6 +336,8 @@ def match(c: BSplineCurve, keys: dict[_CurveKey, list[tuple[int, np.ndarray]]]
     scaled = [eid for eid, q in cands if q.shape == pts.shape and _same_up_to_scale(q, pts)]
     if scaled:
         return scaled
+    if len(pts) < 3:
+        return []  # (two poles: every segment has the same distance profile)
     sig = _shape_of(pts)
     errs = [float(np.abs(_shape_of(q) - sig).max()) if q.shape == pts.shape else math.inf
             for _, q in cands]

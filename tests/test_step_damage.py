@@ -253,3 +253,47 @@ def _face_edges(model: Any, face: int) -> set[int]:
     from splinecad.step_match import face_edges
 
     return face_edges(model, face)
+
+
+def test_loose_match_needs_the_same_values_or_a_unit() -> None:
+    """A curve matched by its poles: the same values, or the values times one length unit
+    (OCCT converts inches or metres); a curve only ulps away is another one (trj4: a
+    segment OCCT's healing made beside an entity took that entity's id)."""
+    from splinecad.step_match import match_loose, scan_curves
+
+    text = ("ISO-10303-21;HEADER;ENDSEC;DATA;#1=CARTESIAN_POINT('',(4.7,-0.9,0.05));"
+            "#2=CARTESIAN_POINT('',(4.6,-0.9,0.05));"
+            "#3=QUASI_UNIFORM_CURVE('',1,(#1,#2),.UNSPECIFIED.,.F.,.U.);ENDSEC;"
+            "END-ISO-10303-21;")
+    loose = scan_curves(scan(text), {})
+    pts = [[4.7, -0.9, 0.05], [4.6, -0.9, 0.05]]
+    same = BSplineCurve(pts, [0, 0, 1, 1], 1)
+    inch = BSplineCurve([[25.4 * x for x in p] for p in pts], [0, 0, 1, 1], 1)
+    near = BSplineCurve([[4.700000000000001, -0.9, 0.05], [4.6, -0.9, 0.05]], [0, 0, 1, 1], 1)
+    assert match_loose(same, loose) == [3]
+    assert match_loose(inch, loose) == [3]
+    assert match_loose(near, loose) == []
+
+
+def test_edge_used_by_a_malformed_statement_is_named(tmp_path: Path) -> None:
+    """An ORIENTED_EDGE the scan cannot parse: the face using it loses that edge in OCCT's
+    transfer (healed), the other face keeps it, with a range that may change (kicad led0603,
+    a '(' turned into ','): the record of its EDGE_CURVE is named."""
+    cq = pytest.importorskip("cadquery")
+    src = tmp_path / "spline.step"
+    shape = cq.Workplane().spline([(0, 0), (1, 1), (2, 0.5)], includeCurrent=False).close()
+    cq.exporters.export(shape.extrude(1), str(src))
+    text = src.read_text()
+    model = scan(text)
+    recs = step.read_step(src)
+    edge = recs[0].edge_entity
+    users = [e for e in model.entities.values() if "ORIENTED_EDGE" in e.parts
+             and edge in e.refs]
+    stmt = text[users[0].start:users[0].end]
+    bad = tmp_path / "bad.step"
+    bad.write_text(text.replace(stmt, stmt.replace("ORIENTED_EDGE(", "ORIENTED_EDGE,", 1), 1))
+    assert users[0].id in scan(bad.read_text()).broken
+    col, diff = _compare(src, bad)
+    assert diff["lost"] == [], (diff, col.problems)
+    assert edge in {p.entity for p in col.problems} or recs[0].entity in {
+        p.entity for p in col.problems}
