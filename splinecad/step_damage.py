@@ -187,6 +187,28 @@ def _name_the_detached(name: str, model: StepModel, recs: list[StepCurve],
             if any(t.endswith("REPRESENTATION") and t != "DEFINITIONAL_REPRESENTATION"
                    for t in e.parts)]
     reached = walk_down(model, reps, lambda e: "EDGE_CURVE" not in e.parts)
+    # a representation whose context (units, uncertainty) is gone: OCCT reads its shape with
+    # its default units and precision, and the ranges of all its edges may change
+    unitless: dict[int, tuple[int, int]] = {}
+    for rid in reps:
+        rep = model.entities[rid]
+        vals = next(v for t, v in rep.parts.items() if t.endswith("REPRESENTATION"))
+        ctx = vals[-1] if vals else None
+        if isinstance(ctx, Ref) and int(ctx) not in model.entities:
+            for x in walk_down(model, [rid], lambda e: "EDGE_CURVE" not in e.parts):
+                unitless.setdefault(x, (rid, int(ctx)))
+    for r in recs:
+        hit = next((x for x in (r.edge_entity, r.made_from) if x is not None and x in unitless
+                    and x not in named), None)
+        if hit is None or r.entity in named:
+            continue
+        named.add(hit)
+        rep_id, ctx_id = unitless[hit]
+        problems.append(StepProblem(name, hit, "affected", f"the context #{ctx_id} (units,"
+                                    f" uncertainty) of #{rep_id} {model.entities[rep_id].types[0]},"
+                                    " which holds it, is missing: OCCT reads it with its default"
+                                    " units and precision, so its range may differ",
+                                    model.line_of(model.entities[hit].start)))
     # a shell some of whose faces are gone: OCCT heals the shell that is left as a whole,
     # and the ranges of the edges of its other faces may change too
     gapped: dict[int, tuple[int, int]] = {}

@@ -297,3 +297,26 @@ def test_edge_used_by_a_malformed_statement_is_named(tmp_path: Path) -> None:
     assert diff["lost"] == [], (diff, col.problems)
     assert edge in {p.entity for p in col.problems} or recs[0].entity in {
         p.entity for p in col.problems}
+
+
+def test_edges_of_a_representation_without_its_context_are_named(tmp_path: Path) -> None:
+    """The context of a shape representation (its units and uncertainty) gone, e.g. cut off
+    at the end of the file (kicad led0603): OCCT reads the shape with its default precision
+    and the ranges of its edges change in the last digits.  Each of its records is named."""
+    cq = pytest.importorskip("cadquery")
+    src = tmp_path / "spline.step"
+    shape = cq.Workplane().spline([(0, 0), (1, 1), (2, 0.5)], includeCurrent=False).close()
+    cq.exporters.export(shape.extrude(1), str(src))
+    text = src.read_text()
+    model = scan(text)
+    (rep,) = [e for e in model.entities.values()
+              if "ADVANCED_BREP_SHAPE_REPRESENTATION" in e.parts]
+    ctx = int(rep.parts["ADVANCED_BREP_SHAPE_REPRESENTATION"][-1])
+    bad = tmp_path / "bad.step"
+    bad.write_text(_without(text, ctx))
+    col, diff = _compare(src, bad)
+    assert diff["lost"] == [], (diff, col.problems)
+    why = {p.entity: p.reason for p in col.problems}
+    assert col.curves
+    for r in col.curves:
+        assert f"context #{ctx}" in why.get(r.edge_entity, why.get(r.entity, "")), col.problems
