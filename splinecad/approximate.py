@@ -8,14 +8,20 @@ all the points).  Its knots follow the averaging idea of The NURBS Book
 eq. 9.68/9.69 -- every span holds the same number of parameters -- placed at
 fractional positions in the parameter sequence (``j * m / spans``), so that
 evenly spread parameters give uniform knots.  Each fit is followed by
-parameter correction (Hoschek's intrinsic parametrization): every point's
-parameter moves to its foot point on the curve (Newton on
-``C'(u) . (C(u) - Q) = 0``) and the curve is fitted again.  That alternation
-converges linearly, often slowly (points sliding along the curve by the same
-small move round after round): while a round's move points the way of the
-previous one the parameters are extrapolated along it (the step doubles, up
-to 64 moves), and a fit goes on while its rate of decrease would reach
-``tol`` within the rounds left.
+parameter correction: the squared distances of the points to the curve are
+minimized over the control points and the points' parameters together, by
+Gauss-Newton with the parameters eliminated (Wang, Pottmann and Liu 2006,
+"tangent distance minimization": each step is the least-squares fit in which
+a point's error counts across the curve's tangent at its foot point, the
+error along it damped as in Levenberg-Marquardt), every point's parameter
+then moved to its foot point on the new curve (Newton on
+``C'(u) . (C(u) - Q) = 0``).  Plain alternation (fit, then foot points)
+converges linearly and often very slowly, the points sliding along the curve
+by the same small move round after round; the Gauss-Newton step takes that
+slide in one go.  A fit ends within ``tol``, converged (the sum of squares
+falling by less than 0.1 % twice), stalled (the largest distance not falling
+by 1 % in three steps) or when its last step's rate would not reach ``tol``
+within the rounds left.
 
 The deviation of a fit is the largest distance from a point to the curve,
 measured at the point's foot parameter: an upper bound of its distance to the
@@ -42,7 +48,7 @@ Examples
 >>> pts = np.c_[np.cos(t), np.sin(t)]
 >>> c = approximate_curve(pts, tol=1e-4)
 >>> c.degree, c.n_control
-(3, 10)
+(3, 7)
 >>> u, _, d = c.closest_point(pts)
 >>> bool(d.max() <= 1e-4)
 True
@@ -51,6 +57,7 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 from typing import Any
 
 import numpy as np
@@ -75,13 +82,22 @@ FloatArray = NDArray[np.float64]
 #: placement can find, e.g. uniform ones, are found exactly).
 _STEP_ONE_BELOW = 20
 _EPS = float(np.finfo(float).eps)
-#: Rounds of parameter correction per fit at most (it converges linearly: a fit
-#: goes on only while its rate would reach tol within them).
+#: Fits per least-squares fit with parameter correction at most (Gauss-Newton
+#: steps after the first fit).
 _CORRECTIONS = 40
-#: Rounds of parameter correction of a knot-removal trial (started from the foot points).
+#: Fits of a knot-removal trial (started from the foot points).
 _TRIAL_ROUNDS = 12
-#: The largest extrapolation of a steady parameter drift (in foot-point moves).
-_MAX_BOOST = 64.0
+#: The first damping of the tangential error in a Gauss-Newton step, its floor.
+_DAMPING = 1e-2
+_MIN_DAMPING = 1e-6
+#: A step that lowers the sum of squared distances by less than this (relative)
+#: twice in a row ends the fit: it has converged.
+_CONVERGED = 1e-3
+#: A fit ends when its largest distance did not fall by this (relative) in so many steps.
+_PROGRESS = 1e-2
+_STALLED = 3
+#: A fit ends when its last step's rate would need this many times the rounds left.
+_HOPELESS = 1.0
 
 
 @dataclass
@@ -280,37 +296,103 @@ class _Fitter:
         w[w >= b] = a
         return np.asarray(w)
 
-    def _solve(self, knots: FloatArray, u: FloatArray, n: int) -> FloatArray | None:
-        """The least-squares control points (normalized), None when the system is singular."""
+    def _system(self, knots: FloatArray, u: FloatArray, n: int
+                ) -> tuple[FloatArray, NDArray[np.intp], FloatArray, int, NDArray[np.intp]]:
+        """The least-squares rows: basis values, unknown columns, right-hand side, unknowns.
+
+        And the unknown index of each point's first basis function (open: -1
+        when that is the first control point).
+
+        Open: the end control points are the end points (their columns go to
+        the right-hand side, the unknowns are the n - 2 interior ones, a
+        value of 0 where a column is not an unknown); closed: columns modulo n.
+        """
         p = self.p
         q = self.q
         vals, first = self._rows(knots, u)
         cols = first[:, None] + np.arange(p + 1)[None, :]
         rhs = q.copy()
         if self.closed:
-            cols = cols % n
-            unknown = np.arange(n)
-        else:
-            if n == 2:
-                return np.vstack([q[0], q[-1]])
-            # the end points are interpolated: their columns go to the right-hand side
-            for end, point in ((0, q[0]), (n - 1, q[-1])):
-                rhs -= (vals * (cols == end)).sum(axis=1)[:, None] * point[None, :]
-            keep = (cols > 0) & (cols < n - 1)
-            vals = np.where(keep, vals, 0.0)
-            cols = np.where(keep, cols - 1, 0)
-            unknown = np.arange(n - 2)
-        k = unknown.size
-        x = None if self.closed else _banded_normal(vals, cols, rhs, k, p)
+            return vals, cols % n, rhs, n, first
+        for end, point in ((0, q[0]), (n - 1, q[-1])):
+            rhs -= (vals * (cols == end)).sum(axis=1)[:, None] * point[None, :]
+        keep = (cols > 0) & (cols < n - 1)
+        vals = np.where(keep, vals, 0.0)
+        cols = np.where(keep, cols - 1, 0)
+        return vals, cols, rhs, n - 2, first - 1
+
+    def _full(self, x: FloatArray) -> FloatArray:
+        return x if self.closed else np.vstack([self.q[0], x, self.q[-1]])
+
+    def _solve(self, knots: FloatArray, u: FloatArray, n: int) -> FloatArray | None:
+        """The least-squares control points (normalized), None when the system is singular."""
+        if not self.closed and n == 2:
+            return np.vstack([self.q[0], self.q[-1]])
+        vals, cols, rhs, k, _ = self._system(knots, u, n)
+        x = None if self.closed else _banded_normal(vals, cols, rhs, k, self.p)
         if x is None:
             x = _general(vals, cols, rhs, k)
-        if x is None:
+        if x is None or not np.isfinite(x).all():
             return None
+        return self._full(np.asarray(x))
+
+    def _solve_tangent(self, knots: FloatArray, u: FloatArray, n: int, spline: Any,
+                       damping: float) -> FloatArray | None:
+        """A Gauss-Newton step of the distance fit: the points' tangential error damped.
+
+        At the foot parameters ``u`` the squared distances' Gauss-Newton step
+        over control points and parameters together, the parameters
+        eliminated, is the least-squares fit in which each point's error
+        counts only across the curve's tangent ``t`` there (Wang, Pottmann
+        and Liu 2006, "tangent distance minimization"); the error along ``t``
+        weighted by ``damping`` (Levenberg-Marquardt: 1 is plain parameter
+        correction, which converges linearly and often very slowly, as the
+        points slide along the curve).  At the foot points the tangential
+        error is zero, so the fixed point is the same for every damping.
+        """
+        if not self.closed and n == 2:
+            return np.vstack([self.q[0], self.q[-1]])
+        dim = self.q.shape[1]
+        vals, cols, rhs, k, start = self._system(knots, u, n)
+        d1 = np.asarray(spline(u, 1))
+        speed = np.linalg.norm(d1, axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tan = np.where(speed[:, None] > 0, d1 / speed[:, None], 0.0)
+        # W_i = I - (1 - damping) t t^T, symmetric positive definite for damping > 0
+        w = np.eye(dim)[None] - (1.0 - damping) * tan[:, :, None] * tan[:, None, :]
+        size = k * dim
+        pp = self.p + 1
+        wr = np.einsum("ide,ie->id", w, rhs)                               # (m, dim)
+        r = cols[:, :, None] * dim + np.arange(dim)[None, None, :]          # (m, p+1, dim)
+        rhs_b = np.asarray(np.bincount(r.ravel(), (vals[:, :, None] * wr[:, None, :]).ravel(),
+                                       minlength=size)[:size], dtype=np.float64)
+        x = None
+        if not self.closed:
+            # banded (lower), unknowns interleaved (j * dim + coordinate): a point's
+            # columns are consecutive, so an entry's diagonal offset depends only on
+            # (a, b, d, e); zero values stand where a column is not an unknown
+            aa, bb, dd, ee = _band_pattern(pp, dim)
+            off = (bb - aa) * dim + (ee - dd)
+            base = np.clip(start[:, None] + aa[None, :], 0, k - 1) * dim + dd[None, :]
+            contrib = vals[:, aa] * vals[:, bb] * w[:, dd, ee]
+            x = _banded_solve(off[None, :] * size + base, contrib, rhs_b, size, pp * dim)
+        if x is None:
+            from scipy.sparse import coo_array
+            from scipy.sparse.linalg import splu
+
+            val = (vals[:, :, None, None, None] * vals[:, None, :, None, None]
+                   * w[:, None, None, :, :])                                # (m, a, b, d, e)
+            rows = np.broadcast_to(r[:, :, None, :, None], val.shape)
+            cc = np.broadcast_to(r[:, None, :, None, :], val.shape)
+            mat = coo_array((val.ravel(), (rows.ravel(), cc.ravel())),
+                            shape=(size, size)).tocsc()
+            try:
+                x = splu(mat).solve(rhs_b)
+            except RuntimeError:  # exactly singular: a span without parameters
+                return None
         if not np.isfinite(x).all():
             return None
-        if self.closed:
-            return np.asarray(x)
-        return np.vstack([q[0], x, q[-1]])
+        return self._full(np.asarray(x).reshape(k, dim))
 
     def _curve(self, ctrl: FloatArray, knots: FloatArray) -> Any:
         from scipy.interpolate import BSpline
@@ -362,62 +444,52 @@ class _Fitter:
         knots = self.knots(n) if knots is None else knots
         if u is None:
             u = self.u0[:-1].copy() if self.closed else self.u0.copy()
-        best: _Fit | None = None
-        prev = np.inf
-        stalled = 0
-        boost = 1.0
-        last: FloatArray | None = None
-        for k in range(rounds):
-            ctrl = self._solve(knots, u, n)
-            if ctrl is None:
+        ctrl = self._solve(knots, u, n)
+        if ctrl is None:
+            return None
+        spline = self._curve(ctrl, knots)
+        u, dist = self._project(spline, knots, u)
+        best = _Fit(n, ctrl, knots, u, dist, float(dist.max()) * self.scale)
+        sse = float(dist @ dist)
+        damping = _DAMPING
+        refused = slow = stalled = 0
+        for step in range(rounds - 1):
+            if best.deviation <= self.tol or sse == 0.0:
                 break
-            spline = self._curve(ctrl, knots)
-            u_new, dist = self._project(spline, knots, u)
-            dev = float(dist.max()) * self.scale
-            if best is None or dev < best.deviation:
-                best = _Fit(n, ctrl, knots, u_new, dist, dev)
-                stalled = 0
-            else:
-                stalled += 1
-            if dev <= self.tol or stalled >= 2:
+            trial = self._solve_tangent(knots, u, n, spline, damping)
+            if trial is None:
                 break
-            # parameter correction converges linearly: go on while the rate of the
-            # last round would reach tol within the rounds left (each up to 64 rounds'
-            # worth while the drift is steady and the step is extrapolated)
-            u, last, boost = self._advance(u, u_new, last, boost, knots)
-            rate = dev / prev
-            left = (rounds - k - 1) * (_MAX_BOOST if boost > 1 else 1.0)
-            if 0.0 < rate < 1.0 and np.log(self.tol / dev) / np.log(rate) > left:
+            tspline = self._curve(trial, knots)
+            tu, tdist = self._project(tspline, knots, u)
+            tdev = float(tdist.max()) * self.scale
+            # the largest distance no longer falling: another round is unlikely to matter
+            stalled = stalled + 1 if tdev > (1.0 - _PROGRESS) * best.deviation else 0
+            if tdev < best.deviation:
+                # the rate of this step would not reach tol within the rounds left
+                rate = tdev / best.deviation
+                hopeless = (tdev > self.tol and step + 2 < rounds
+                            and np.log(self.tol / tdev) / np.log(rate)
+                            > _HOPELESS * (rounds - step - 2))
+                best = _Fit(n, trial, knots, tu, tdist, tdev)
+                if hopeless:
+                    break
+            if stalled >= _STALLED:
                 break
-            prev = dev
+            tsse = float(tdist @ tdist)
+            if tsse < sse:  # accepted: less damping
+                gain = 1.0 - tsse / sse
+                spline, u, sse = tspline, tu, tsse
+                damping = max(damping * 0.25, _MIN_DAMPING)
+                refused = 0
+                slow = slow + 1 if gain < _CONVERGED else 0
+                if slow >= 2:
+                    break
+            else:           # refused: more damping (1 is plain parameter correction)
+                damping = min(damping * 8.0, 1.0)
+                refused += 1
+                if refused >= 3:
+                    break
         return best
-
-    def _advance(self, u: FloatArray, foot: FloatArray, last: FloatArray | None, boost: float,
-                 knots: FloatArray) -> tuple[FloatArray, FloatArray, float]:
-        """The next parameters: the foot points, or farther along a steady drift.
-
-        Parameter correction converges linearly, slowly where the points slide
-        along the curve round after round (rates of 0.99 are common).  While a
-        round's move points the way of the previous one (cosine above 0.9) the
-        step is doubled, up to 64 times the move; otherwise it is the plain
-        foot-point step.  Only the parameters are extrapolated: every fit is
-        still measured at its own foot points.
-        """
-        move = foot - u
-        if self.closed:
-            period = knots[-1] - knots[0]
-            move = move - period * np.round(move / period)
-        if last is not None:
-            den = float(np.sqrt((move @ move) * (last @ last)))
-            steady = den > 0 and float(move @ last) > 0.9 * den
-            boost = min(2.0 * boost, _MAX_BOOST) if steady else 1.0
-        nxt = u + boost * move
-        if self.closed:
-            nxt = self._wrap(nxt, knots)
-        else:
-            nxt = np.clip(nxt, knots[0], knots[-1])
-            nxt[0], nxt[-1] = knots[0], knots[-1]
-        return nxt, move, boost
 
     def _ok(self, fit: _Fit | None) -> bool:
         return fit is not None and fit.deviation <= self.tol
@@ -587,6 +659,42 @@ def _banded_normal(vals: FloatArray, cols: NDArray[np.intp], rhs: FloatArray, k:
     if not chol[0].min() ** 2 > 1e-8 * ab[0].max():
         return None
     x = cho_solve_banded((chol, True), b_rhs)
+    return np.asarray(x) if np.isfinite(x).all() else None
+
+
+@cache
+def _band_pattern(pp: int, dim: int) -> tuple[NDArray[np.intp], ...]:
+    """The (a, b, d, e) of a point's normal-matrix entries on or below the diagonal.
+
+    Basis functions a, b of the point (consecutive columns), coordinates d, e;
+    the entry's offset below the diagonal is ``(b - a) * dim + e - d``.
+    """
+    a, b, d, e = (x.ravel() for x in np.meshgrid(np.arange(pp), np.arange(pp), np.arange(dim),
+                                                 np.arange(dim), indexing="ij"))
+    keep = (b - a) * dim + (e - d) >= 0
+    return a[keep], b[keep], d[keep], e[keep]
+
+
+def _banded_solve(index: NDArray[np.intp], vals: FloatArray, rhs: FloatArray, size: int,
+                  width: int) -> FloatArray | None:
+    """Solve the symmetric positive definite band system given by its entries.
+
+    ``index`` is ``offset * size + column`` of each entry of the lower band
+    (repeated ones summed); None when the banded Cholesky factorization fails
+    or its smallest pivot is below ``1e-8`` of the largest diagonal entry.
+    """
+    from scipy.linalg import cho_solve_banded, cholesky_banded
+
+    band = np.bincount(index.ravel(), vals.ravel(),
+                       minlength=width * size)[: width * size].reshape(width, size)
+    band = band[: min(width, size)]
+    try:
+        chol = cholesky_banded(band, lower=True)
+    except np.linalg.LinAlgError:
+        return None
+    if not chol[0].min() ** 2 > 1e-8 * band[0].max():
+        return None
+    x = cho_solve_banded((chol, True), rhs)
     return np.asarray(x) if np.isfinite(x).all() else None
 
 
