@@ -379,7 +379,12 @@ def _frenet(curve: BSplineCurve, flat: FloatArray, side: Side) -> tuple[FloatArr
     norms = np.linalg.norm(N, axis=-1)
     with np.errstate(invalid="ignore", divide="ignore"):
         N = N / norms[:, None]
-    none = (m == 0) | ~(norms > 0)
+        # a part across T near its rounding level (a rational straight piece, whose D2
+        # is large) has a rounding error along T of its own size: project once more
+        N = _perp(N, T)
+        again = np.linalg.norm(N, axis=-1)
+        N = N / again[:, None]
+    none = (m == 0) | ~(norms > 0) | ~(again > 0.5)
     if none.any():
         N[none] = _fixed_perpendicular(np.where(np.linalg.norm(T[none], axis=-1)[:, None] > 0,
                                                 T[none], np.array([1.0, 0.0, 0.0])))

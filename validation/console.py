@@ -32,6 +32,7 @@ SHORT = {
     "local-control": "locl", "collinear": "coll", "coincident": "coin",
     "insert-knot": "insk", "elevate-degree": "elev", "interpolation": "intp",
     "family": "fam", "step-roundtrip": "step", "length": "len", "geometry": "geom",
+    "frames": "frme",
     "closest-point": "near", "conics": "coni", "segment": "segm", "reversed": "revs",
     "seam": "seam", "join": "join", "reduce-degree": "redu",
     "approximation": "appr", "interpolate-occt": "iocc",
