@@ -70,7 +70,6 @@ from .errors import (
     DimensionError,
     InputTypeError,
     InterpolationError,
-    ParameterError,
     ToleranceError,
 )
 
@@ -168,7 +167,7 @@ def approximate_curve(points: ArrayLike, *, tol: float, degree: int = 3,
     ...     print(exc.n_control, exc.deviation > 1e-9)
     8 True
     """
-    from .interpolate import point_parameters
+    from .fitting import checked_parameters
 
     p = as_degree(degree)
     pts = as_float_array(points, "points")
@@ -189,21 +188,7 @@ def approximate_curve(points: ArrayLike, *, tol: float, degree: int = 3,
             raise ToleranceError(f"max_control_points must be >= degree + 1 = {p + 1},"
                                  f" got {int(max_control_points)}")
         cap = min(cap, int(max_control_points))
-    if isinstance(parameters, str) and parameters not in ("chord", "centripetal", "uniform"):
-        raise ParameterError(f"parameters must be 'chord', 'centripetal', 'uniform' or an"
-                             f" array, got {parameters!r}")
-    u = point_parameters(pts, parameters, closed=bool(closed))  # type: ignore[arg-type]
-    want = m + 1 if closed else m
-    if u.shape != (want,):
-        raise ParameterError(f"parameters must have {want} values for {m} points"
-                             f"{' (closed: one more, where the loop closes)' if closed else ''},"
-                             f" got shape {u.shape}")
-    d = np.diff(u)
-    if not (d > 0).all():
-        i = int(np.argmax(~(d > 0)))
-        raise ParameterError(f"parameters must be strictly increasing: parameters[{i + 1}] ="
-                             f" {u[i + 1]!r} <= parameters[{i}] = {u[i]!r}"
-                             " (coincident consecutive points?)")
+    u = checked_parameters(pts, parameters, bool(closed))
     if closed and m < p + 1:
         raise InterpolationError(f"a closed curve of degree {p} needs {p + 1} points, got {m}")
     fitter = _Fitter(pts, u, p, bool(closed), tol_f)
@@ -640,8 +625,6 @@ def _banded_normal(vals: FloatArray, cols: NDArray[np.intp], rhs: FloatArray, k:
     below ``1e-8`` of the largest diagonal entry (the normal equations square
     the conditioning: then the QR route is taken).
     """
-    from scipy.linalg import cho_solve_banded, cholesky_banded
-
     band = np.zeros((p + 1, k))
     for a in range(p + 1):
         ca = cols[:, a]
@@ -651,14 +634,24 @@ def _banded_normal(vals: FloatArray, cols: NDArray[np.intp], rhs: FloatArray, k:
     for a in range(p + 1):
         for j in range(rhs.shape[1]):
             b_rhs[:, j] += np.bincount(cols[:, a], vals[:, a] * rhs[:, j], minlength=k)[:k]
-    ab = band[: min(p, k - 1) + 1]
+    return _cholesky_band(band[: min(p, k - 1) + 1], b_rhs)
+
+
+def _cholesky_band(band: FloatArray, rhs: FloatArray) -> FloatArray | None:
+    """Solve with the lower band of a symmetric positive definite matrix, if well posed.
+
+    None when the factorization fails, its smallest pivot is below ``1e-8``
+    of the largest diagonal entry or the solution is not finite.
+    """
+    from scipy.linalg import cho_solve_banded, cholesky_banded
+
     try:
-        chol = cholesky_banded(ab, lower=True)
+        chol = cholesky_banded(band, lower=True)
     except np.linalg.LinAlgError:
         return None
-    if not chol[0].min() ** 2 > 1e-8 * ab[0].max():
+    if not chol[0].min() ** 2 > 1e-8 * band[0].max():
         return None
-    x = cho_solve_banded((chol, True), b_rhs)
+    x = cho_solve_banded((chol, True), rhs)
     return np.asarray(x) if np.isfinite(x).all() else None
 
 
@@ -683,19 +676,9 @@ def _banded_solve(index: NDArray[np.intp], vals: FloatArray, rhs: FloatArray, si
     (repeated ones summed); None when the banded Cholesky factorization fails
     or its smallest pivot is below ``1e-8`` of the largest diagonal entry.
     """
-    from scipy.linalg import cho_solve_banded, cholesky_banded
-
-    band = np.bincount(index.ravel(), vals.ravel(),
-                       minlength=width * size)[: width * size].reshape(width, size)
-    band = band[: min(width, size)]
-    try:
-        chol = cholesky_banded(band, lower=True)
-    except np.linalg.LinAlgError:
-        return None
-    if not chol[0].min() ** 2 > 1e-8 * band[0].max():
-        return None
-    x = cho_solve_banded((chol, True), rhs)
-    return np.asarray(x) if np.isfinite(x).all() else None
+    band = np.asarray(np.bincount(index.ravel(), vals.ravel(), minlength=width * size)
+                      [: width * size].reshape(width, size), dtype=np.float64)
+    return _cholesky_band(band[: min(width, size)], rhs)
 
 
 def _general(vals: FloatArray, cols: NDArray[np.intp], rhs: FloatArray,

@@ -146,7 +146,6 @@ def interpolate_curve(points: ArrayLike, *, degree: int = 3,
     ...                                                         [0, 1.5]))
     (5, True)
     """
-    from .interpolate import point_parameters
 
     p = as_degree(degree)
     pts = as_float_array(points, "points")
@@ -156,22 +155,7 @@ def interpolate_curve(points: ArrayLike, *, degree: int = 3,
     if n < p + 1:
         raise InterpolationError(f"degree {p} needs at least degree + 1 = {p + 1} points,"
                                  f" got {n}")
-    if isinstance(parameters, str):
-        if parameters not in ("chord", "centripetal", "uniform"):
-            raise ParameterError(f"parameters must be 'chord', 'centripetal', 'uniform' or an"
-                                 f" array, got {parameters!r}")
-    u = point_parameters(pts, parameters, closed=bool(closed))  # type: ignore[arg-type]
-    want = n + 1 if closed else n
-    if u.shape != (want,):
-        raise ParameterError(f"parameters must have {want} values for {n} points"
-                             f"{' (closed: one more, where the loop closes)' if closed else ''},"
-                             f" got shape {u.shape}")
-    d = np.diff(u)
-    if (d <= 0).any():
-        i = int(np.argmax(d <= 0))
-        raise ParameterError(f"parameters must be strictly increasing: parameters[{i + 1}] ="
-                             f" {u[i + 1]!r} <= parameters[{i}] = {u[i]!r}"
-                             " (coincident consecutive points?)")
+    u = checked_parameters(pts, parameters, bool(closed))
     if closed:
         if knots is not None:
             raise InterpolationError("knots= is for open curves (closed=False)")
@@ -331,3 +315,37 @@ def _closed_tangents(pts: FloatArray, u: FloatArray, p: int, idx: NDArray[np.int
             " scale the points down")
     del n
     return BSplineCurve.closed(ctrl, p, knots=tau)
+
+
+def checked_parameters(pts: FloatArray, parameters: str | ArrayLike, closed: bool
+                       ) -> FloatArray:
+    """The points' parameters (a named kind or given), checked: one per point, increasing.
+
+    A closed curve's have one more value, where the loop closes.  Shared by
+    :func:`interpolate_curve` and :func:`splinecad.approximate_curve`.
+
+    Raises
+    ------
+    ParameterError
+        An unknown kind, the wrong number of values, or values that do not
+        strictly increase (naming the first pair).
+    """
+    from .interpolate import point_parameters
+
+    if isinstance(parameters, str) and parameters not in ("chord", "centripetal", "uniform"):
+        raise ParameterError(f"parameters must be 'chord', 'centripetal', 'uniform' or an"
+                             f" array, got {parameters!r}")
+    n = pts.shape[0]
+    u = point_parameters(pts, parameters, closed=closed)  # type: ignore[arg-type]
+    want = n + 1 if closed else n
+    if u.shape != (want,):
+        raise ParameterError(f"parameters must have {want} values for {n} points"
+                             f"{' (closed: one more, where the loop closes)' if closed else ''},"
+                             f" got shape {u.shape}")
+    d = np.diff(u)
+    if not (d > 0).all():
+        i = int(np.argmax(~(d > 0)))
+        raise ParameterError(f"parameters must be strictly increasing: parameters[{i + 1}] ="
+                             f" {u[i + 1]!r} <= parameters[{i}] = {u[i]!r}"
+                             " (coincident consecutive points?)")
+    return np.asarray(u, dtype=np.float64)

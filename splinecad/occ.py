@@ -57,6 +57,7 @@ from .errors import (
     DimensionError,
     DomainError,
     InputTypeError,
+    InterpolationError,
     OCCTError,
     OCCTLimitError,
     ParameterError,
@@ -112,6 +113,22 @@ def _int_array(values: NDArray[np.intp]) -> Any:
     for i, x in enumerate(values.tolist()):
         arr.SetValue(i + 1, int(x))
     return arr
+
+
+def _points_3d(points: Any) -> tuple[FloatArray, int]:
+    """At least two finite 2-D or 3-D points for OCCT: as 3-D rows (z = 0 for 2-D), and dim.
+
+    Raises
+    ------
+    DimensionError, InterpolationError
+    """
+    pts = as_float_array(points, "points", ndim=2)
+    n, dim = pts.shape
+    if dim not in (2, 3):
+        raise DimensionError(f"points must be 2-D or 3-D, got shape {pts.shape}")
+    if n < 2:
+        raise InterpolationError(f"points must hold at least 2 points, got {n}")
+    return (np.hstack([pts, np.zeros((n, 1))]) if dim == 2 else pts), dim
 
 
 def _pnt_array(points: FloatArray) -> Any:

@@ -32,7 +32,6 @@ from ._inputs import as_count, as_float_array, fmt
 from ._scale import magnitude, norm
 from .bspline import BSplineCurve
 from .errors import (
-    DimensionError,
     DomainError,
     InputTypeError,
     InterpolationError,
@@ -42,7 +41,7 @@ from .errors import (
     SplineError,
     TangentError,
 )
-from .occ import MAX_DEGREE, _construction, _from_geom, to_occ
+from .occ import MAX_DEGREE, _construction, _from_geom, _points_3d, to_occ
 
 __all__ = [
     "occ_derivatives",
@@ -427,16 +426,11 @@ def occ_interpolate(points: ArrayLike, parameters: ArrayLike | None = None,
     from OCP.TColgp import TColgp_Array1OfVec, TColgp_HArray1OfPnt
     from OCP.TColStd import TColStd_HArray1OfBoolean, TColStd_HArray1OfReal
 
-    pts = as_float_array(points, "points", ndim=2)
-    n, dim = pts.shape
-    if dim not in (2, 3):
-        raise DimensionError(f"points must be 2-D or 3-D, got shape {pts.shape}")
-    if n < 2:
-        raise InterpolationError(f"points must hold at least 2 points, got {n}")
+    pts3, dim = _points_3d(points)
+    n = pts3.shape[0]
     tol = float(as_float_array(tolerance, "tolerance", ndim=0))
     if not tol > 0:
         raise InterpolationError(f"tolerance must be > 0, got {fmt(tol)}")
-    pts3 = np.hstack([pts, np.zeros((n, 1))]) if dim == 2 else pts
     chords = norm(np.diff(pts3, axis=0), axis=1)
     if (chords <= tol).any():
         i = int(np.argmax(chords <= tol))

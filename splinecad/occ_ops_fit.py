@@ -25,7 +25,7 @@ from ._inputs import as_degree, as_float_array, fmt
 from ._scale import norm
 from .bspline import BSplineCurve
 from .errors import DegreeError, DimensionError, InterpolationError, ParameterError, ToleranceError
-from .occ import _construction, _from_geom
+from .occ import _construction, _from_geom, _points_3d
 
 __all__ = ["occ_approximate_points", "occ_interpolate_tangents", "OCC_APPROX_MAX_DEGREE"]
 
@@ -66,20 +66,15 @@ def occ_approximate_points(points: ArrayLike, *, tol: float, degree: int = 3,
     from OCP.TColgp import TColgp_Array1OfPnt
     from OCP.TColStd import TColStd_Array1OfReal
 
-    pts = as_float_array(points, "points", ndim=2)
-    n, dim = pts.shape
-    if dim not in (2, 3):
-        raise DimensionError(f"points must be 2-D or 3-D, got shape {pts.shape}")
+    pts3, dim = _points_3d(points)
+    n = pts3.shape[0]
     p = as_degree(degree)
     if p > OCC_APPROX_MAX_DEGREE:
         raise DegreeError(f"OCCT's approximation takes degrees up to {OCC_APPROX_MAX_DEGREE},"
                           f" got {p}")
-    if n < 2:
-        raise InterpolationError(f"points must hold at least 2 points, got {n}")
     t = float(as_float_array(tol, "tol", ndim=0))
     if not t > 0:
         raise ToleranceError(f"tol must be > 0, got {fmt(t)}")
-    pts3 = np.hstack([pts, np.zeros((n, 1))]) if dim == 2 else pts
     chords = norm(np.diff(pts3, axis=0), axis=1)
     confusion = 1e-7 * max(1.0, float(np.abs(pts3).max()))
     if (chords <= confusion).any():
@@ -152,12 +147,8 @@ def occ_interpolate_tangents(points: ArrayLike, parameters: ArrayLike, tangents:
     from OCP.TColgp import TColgp_Array1OfVec, TColgp_HArray1OfPnt
     from OCP.TColStd import TColStd_HArray1OfBoolean, TColStd_HArray1OfReal
 
-    pts = as_float_array(points, "points", ndim=2)
-    n, dim = pts.shape
-    if dim not in (2, 3):
-        raise DimensionError(f"points must be 2-D or 3-D, got shape {pts.shape}")
-    if n < 2:
-        raise InterpolationError(f"points must hold at least 2 points, got {n}")
+    pts3, dim = _points_3d(points)
+    n = pts3.shape[0]
     prm = as_float_array(parameters, "parameters", ndim=1)
     want = n + 1 if periodic else n
     if prm.size != want or not (np.diff(prm) > 4 * np.spacing(np.abs(prm[:-1]))).all():
@@ -170,7 +161,6 @@ def occ_interpolate_tangents(points: ArrayLike, parameters: ArrayLike, tangents:
     if not np.isfinite(tan[given]).all() or (norm(tan[given], axis=1) <= tolerance).any():
         raise InterpolationError("tangents rows must be finite and longer than the tolerance"
                                  " (or all NaN)")
-    pts3 = np.hstack([pts, np.zeros((n, 1))]) if dim == 2 else pts
     tan3 = np.hstack([tan, np.zeros((n, 1))]) if dim == 2 else tan
     if (norm(np.diff(pts3, axis=0), axis=1) <= tolerance).any():
         raise InterpolationError(f"consecutive points closer than tolerance = {fmt(tolerance)}")
