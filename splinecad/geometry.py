@@ -108,6 +108,63 @@ def derivative_scales(curve: BSplineCurve, order: int) -> FloatArray:
     return out
 
 
+def _hodograph_norms(curve: BSplineCurve, order: int) -> list[FloatArray]:
+    """Per order j = 0..min(order, degree): the norms of the j-th hodograph's control points.
+
+    Of the homogeneous curve divided by the smallest weight for NURBS (as
+    :func:`derivative_scales`).  Cached on the curve.
+    """
+    cache = curve._cache
+    key = "hodograph_norms"
+    got = cache.get(key)
+    top = min(order, curve.degree)
+    if got is not None and len(got) > top:
+        return got[: top + 1]  # type: ignore[no-any-return]
+    q = np.asarray(curve._hom, dtype=np.float64)
+    k = np.asarray(curve.knots, dtype=np.float64)
+    wmin = float(curve.weights.min()) if curve.weights is not None else 1.0
+    out = []
+    deg = curve.degree
+    with np.errstate(over="ignore", invalid="ignore"):
+        for j in range(top + 1):
+            if j:
+                q = _ops.derivative_control_points(q, k, deg)
+                k = k[1:-1]
+                deg -= 1
+            norms = np.linalg.norm(q, axis=1) / wmin
+            out.append(np.where(np.isfinite(norms), norms, np.finfo(float).max))
+    cache[key] = out
+    return out
+
+
+def local_scales(curve: BSplineCurve, u: FloatArray, order: int,
+                 side: Side = "right") -> FloatArray:
+    """Per row of ``u`` and order j = 0..order: the largest control point of the j-th
+    hodograph among those of the span that evaluates ``u`` (shape ``(u.size, order + 1)``).
+
+    The rounding level of D^j at ``u`` scales with these, not with the whole
+    curve's (:func:`derivative_scales`): a span of nearly coincident knots
+    elsewhere has hodograph control points far larger.  Orders above the
+    degree (rational curves) keep the whole curve's scale.
+    """
+    flat = np.asarray(u, dtype=np.float64).ravel()
+    glob = derivative_scales(curve, order)
+    out = np.broadcast_to(glob, (flat.size, order + 1)).copy()
+    if flat.size == 0:
+        return out
+    p, n = curve.degree, curve.n_control
+    k = np.asarray(curve.knots, dtype=np.float64)
+    x = curve._wrap(flat, side) if curve.is_periodic else flat
+    s = np.searchsorted(k, x, side="right" if side == "right" else "left") - 1
+    s = np.clip(s, p, n - 1)
+    for j, norms in enumerate(_hodograph_norms(curve, order)):
+        if norms.size < p - j + 1:
+            continue
+        window = np.lib.stride_tricks.sliding_window_view(norms, p - j + 1).max(axis=1)
+        out[:, j] = window[np.clip(s - p, 0, window.size - 1)]
+    return out
+
+
 def _max_order(curve: BSplineCurve) -> int:
     """Highest derivative order that can carry information."""
     return curve.degree if curve.weights is None else min(2 * curve.degree + 2, 12)
@@ -121,12 +178,16 @@ def _derivs(curve: BSplineCurve, t: ArrayLike, order: int,
     return d, shape
 
 
-def _first_nonvanishing(curve: BSplineCurve, d: FloatArray) -> NDArray[np.intp]:
-    """Per row: the first order k >= 1 with |C^(k)| above its rounding level (0: none)."""
+def _first_nonvanishing(curve: BSplineCurve, d: FloatArray,
+                        scales: FloatArray | None = None) -> NDArray[np.intp]:
+    """Per row: the first order k >= 1 with |C^(k)| above its rounding level (0: none).
+
+    ``scales``: per row and order (:func:`local_scales`); the whole curve's by default.
+    """
     order = d.shape[1] - 1
-    scales = derivative_scales(curve, order)
+    sc = derivative_scales(curve, order)[None, :] if scales is None else scales
     norms = np.linalg.norm(d[:, 1:, :], axis=-1)
-    big = norms > _VANISH * _EPS * scales[None, 1:]
+    big = norms > _VANISH * _EPS * sc[:, 1:]
     k = np.where(big.any(axis=1), np.argmax(big, axis=1) + 1, 0)
     return np.asarray(k, dtype=np.intp)
 
@@ -135,14 +196,15 @@ def _singular_data(curve: BSplineCurve, u: FloatArray, side: Side, base: FloatAr
                    ) -> tuple[FloatArray, NDArray[np.intp], NDArray[np.intp]]:
     """For the rows where C' vanishes: their derivatives of every order that matters,
     their row numbers and their first non-vanishing order k (0: none)."""
-    k = _first_nonvanishing(curve, base)
+    k = _first_nonvanishing(curve, base, local_scales(curve, u, base.shape[1] - 1, side))
     rows = np.flatnonzero(k != 1)
     if rows.size == 0:
         return base[:0], rows, k[:0]
     top = _max_order(curve)
     if top > base.shape[1] - 1:
         full = curve.derivatives(u[rows], top, side=side)
-        return full, rows, _first_nonvanishing(curve, full)
+        return full, rows, _first_nonvanishing(curve, full,
+                                               local_scales(curve, u[rows], top, side))
     return base[rows], rows, k[rows]
 
 
@@ -226,29 +288,35 @@ def _curvature_rows(curve: BSplineCurve, flat: FloatArray, d: FloatArray,
         kappa = np.linalg.norm(_perp(v2, tan), axis=-1) / (n1 * n1)
     full, rows, k = _singular_data(curve, flat, side, d)
     if rows.size:
-        kappa[rows] = _singular_curvature(curve, full, k, tan[rows])
+        kappa[rows] = _singular_curvature(curve, full, k, tan[rows],
+                                          local_scales(curve, flat[rows], full.shape[1] - 1,
+                                                       side))
     return np.asarray(kappa, dtype=np.float64), tan
 
 
 def _first_across(curve: BSplineCurve, full: FloatArray, k: NDArray[np.intp],
-                  tan: FloatArray) -> tuple[NDArray[np.intp], FloatArray]:
-    """Per row: the first order m > k with a component across the tangent, and that component."""
+                  tan: FloatArray, scales: FloatArray | None = None
+                  ) -> tuple[NDArray[np.intp], FloatArray]:
+    """Per row: the first order m > k with a component across the tangent, and that component.
+
+    ``scales``: per row and order (:func:`local_scales`); the whole curve's by default.
+    """
     order = full.shape[1] - 1
-    scales = derivative_scales(curve, order)
+    sc = derivative_scales(curve, order)[None, :] if scales is None else scales
     m = np.zeros(k.size, dtype=np.intp)
     comp = np.zeros((k.size, full.shape[2]))
     for j in range(2, order + 1):
         c = _perp(full[:, j, :], tan)
-        big = (np.linalg.norm(c, axis=-1) > _VANISH * _EPS * scales[j]) & (j > k) & (m == 0)
+        big = (np.linalg.norm(c, axis=-1) > _VANISH * _EPS * sc[:, j]) & (j > k) & (m == 0)
         m[big] = j
         comp[big] = c[big]
     return m, comp
 
 
 def _singular_curvature(curve: BSplineCurve, full: FloatArray, k: NDArray[np.intp],
-                        tan: FloatArray) -> FloatArray:
+                        tan: FloatArray, scales: FloatArray | None = None) -> FloatArray:
     out = np.zeros(k.size)
-    m, comp = _first_across(curve, full, k, tan)
+    m, comp = _first_across(curve, full, k, tan, scales)
     for i in range(k.size):
         ki, mi = int(k[i]), int(m[i])
         if ki == 0 or mi == 0 or mi > 2 * ki:
@@ -302,8 +370,8 @@ def torsion(curve: BSplineCurve, t: ArrayLike, *, side: Side = "right") -> Float
     v1, v2, v3 = d[:, 1], d[:, 2], d[:, 3]
     cross = np.cross(v1, v2)
     c2 = np.einsum("ij,ij->i", cross, cross)
-    scales = derivative_scales(curve, 2)
-    level = _VANISH * _EPS * np.linalg.norm(v1, axis=-1) * scales[2]
+    scales = local_scales(curve, flat, 2, side)
+    level = _VANISH * _EPS * np.linalg.norm(v1, axis=-1) * scales[:, 2]
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         tau = np.einsum("ij,ij->i", cross, v3) / c2
     tau[~(np.sqrt(c2) > level) | ~np.isfinite(tau)] = 0.0
@@ -372,8 +440,11 @@ def _frenet(curve: BSplineCurve, flat: FloatArray, side: Side) -> tuple[FloatArr
     top = max(2, _max_order(curve))
     d = curve.derivatives(flat, top, side=side)
     tan = _tangent_rows(curve, flat, d, side)
-    k = _first_nonvanishing(curve, d)
-    m, comp = _first_across(curve, d, np.maximum(k, 1), np.nan_to_num(tan))
+    # a derivative vanishes below the rounding level of its own span (not the curve's
+    # largest: nearly coincident knots elsewhere flipped N, seed 0 close-knots/8)
+    scales = local_scales(curve, flat, top, side)
+    k = _first_nonvanishing(curve, d, scales)
+    m, comp = _first_across(curve, d, np.maximum(k, 1), np.nan_to_num(tan), scales)
     T = _as_3d(tan)
     N = _as_3d(comp)
     norms = np.linalg.norm(N, axis=-1)

@@ -123,3 +123,19 @@ def test_occt_normal_off_is_a_discrepancy_not_a_failure(monkeypatch):
     assert res.status == "pass", res.detail
     assert res.occt_discrepancy and res.discrepancy_kind == "local-properties"
     assert res.occt_figure is not None and res.occt_figure > 100
+
+
+def test_normal_not_flipped_by_nearly_coincident_knots_elsewhere():
+    # found by the check (battery seed 0, close-knots/8): D2's part across T (254) was
+    # taken as vanishing against the whole curve's second hodograph (1.8e16, from knots
+    # 1e-7 apart in another span), so N came from D3 and pointed the other way
+    from splinecad.validation.checks.exact import exact_derivatives
+
+    c = make_case("close-knots/8", 0).curve
+    x = -0.45813959547216054
+    d = exact_derivatives(c, x, 2)
+    t = d[1] / np.linalg.norm(d[1])
+    perp = d[2] - (d[2] @ t) * t
+    _, N, _ = c.frame(x)
+    assert float(N @ perp) / np.linalg.norm(perp) > 1 - 1e-12
+    assert frames(Context(make_case("close-knots/8", 0))).status == "pass"
