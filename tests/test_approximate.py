@@ -100,13 +100,20 @@ def test_property_within_tol_and_scale_translation_invariant(src: BSplineCurve, 
     assert d.max() <= tol
     moved = approximate_curve(s * pts + shift, tol=s * tol)
     assert _distances(moved, s * pts + shift).max() <= s * tol
-    if np.abs(d.max() - tol) > 1e-6 * tol and moved.n_control == c.n_control:
-        back = (moved.control_points - shift) / s
-        # the moved points carry the rounding of s * pts + shift: ulps of |shift| / s here
-        rounding = 1e4 * np.finfo(float).eps * (abs(shift) / s + np.abs(pts).max())
-        assert np.abs(back - c.control_points).max() <= 1e-9 * src.size + rounding
+    exact = shift == 0 and np.frexp(s)[0] == 0.5   # a power of two: an exact similarity
+    if exact:
+        # the fit works on the points scaled by a power of two: the same steps bit for bit
+        assert moved.n_control == c.n_control
+        assert np.array_equal(moved.control_points / s, c.control_points)
     elif np.abs(d.max() - tol) > 1e-3 * tol:
         assert moved.n_control == c.n_control
+    if not exact:
+        # the moved points carry the rounding of s * pts + shift (ulps of |shift| / s here),
+        # which can steer the search to other knots of the same count: the curve moved
+        # back is then another fit, within tol of the original points to that rounding
+        rounding = 1e4 * np.finfo(float).eps * (abs(shift) / s + np.abs(pts).max())
+        back = BSplineCurve((moved.control_points - shift) / s, moved.knots, moved.degree)
+        assert _distances(back, pts).max() <= tol * (1 + 1e-9) + rounding
 
 
 def test_max_control_points_stops_with_the_figures():
