@@ -23,6 +23,7 @@ Examples
 from __future__ import annotations
 
 import argparse
+import io
 import os
 import sys
 from typing import Any, NoReturn
@@ -171,8 +172,24 @@ def _validate(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
                             without_occt=args.without_occt)
 
 
+def _stack_dumps_on_sigusr1() -> None:
+    """``kill -USR1 <pid>`` prints every thread's Python stack to stderr (POSIX): how to see
+    where a long or stuck run is without stopping it."""
+    import faulthandler
+    import signal
+
+    usr1 = getattr(signal, "SIGUSR1", None)
+    if usr1 is not None:
+        try:
+            faulthandler.register(usr1, all_threads=True, chain=False)
+        except (RuntimeError, ValueError, io.UnsupportedOperation):  # no usable stderr
+            pass
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``splinecad`` console script; returns the exit code."""
+    if argv is None:  # the console script, not a call from Python code
+        _stack_dumps_on_sigusr1()
     parser = build_parser()
     args = parser.parse_args(argv)
     from .errors import ReportError

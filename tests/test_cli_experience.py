@@ -174,6 +174,32 @@ def test_ctrl_c_is_one_line_exit_130_and_no_report(tmp_path: Path,
     " within 60 s of SIGINT; never reproduced alone, beside test_fuzz, or with emptied numba"
     " caches. Only this timeout is tolerated: a wrong exit code, a traceback, a report left"
     " behind or a surviving worker still fail the test"))
+def _diagnose(proc: subprocess.Popen[str], parent, path: Path) -> None:  # type: ignore[no-untyped-def]
+    """For the open timeout: the process tree with each state, and every process's Python
+    stacks (SIGUSR1: the CLI and its workers dump them), written to ``path``."""
+    lines = [f"parent {proc.pid}: {parent.status() if parent.is_running() else 'gone'}"]
+    try:
+        tree = parent.children(recursive=True)
+    except Exception as exc:  # noqa: BLE001 (a diagnosis must not fail)
+        tree = []
+        lines.append(f"children: {exc!r}")
+    for c in [parent, *tree]:
+        try:
+            lines.append(f"  {c.pid} ppid {c.ppid()} {c.status()} threads {c.num_threads()}"
+                         f" {' '.join(c.cmdline())[:160]}")
+            os.kill(c.pid, signal.SIGUSR1)
+        except Exception as exc:  # noqa: BLE001
+            lines.append(f"  {c.pid}: {exc!r}")
+    try:
+        proc.communicate(timeout=5)
+    except subprocess.TimeoutExpired as again:
+        err = again.stderr
+        lines.append("stderr so far:")
+        lines.append(err.decode(errors="replace") if isinstance(err, bytes) else str(err))
+    path.write_text("\n".join(lines))
+    print(f"diagnosis of the Ctrl-C timeout: {path}", file=sys.stderr)
+
+
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
 def test_ctrl_c_with_worker_processes(tmp_path: Path) -> None:
     """SIGINT to the whole process group, as a terminal's Ctrl-C: one line, exit 130, no
@@ -199,6 +225,7 @@ def test_ctrl_c_with_worker_processes(tmp_path: Path) -> None:
     try:
         out, err = proc.communicate(timeout=60)
     except subprocess.TimeoutExpired:
+        _diagnose(proc, parent, tmp_path / "diagnosis.txt")
         os.killpg(proc.pid, signal.SIGKILL)  # leave no battery running behind the test
         proc.communicate()
         raise

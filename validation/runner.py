@@ -118,6 +118,14 @@ def _init_worker(no_occt: bool) -> None:
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    usr1 = getattr(signal, "SIGUSR1", None)
+    if usr1 is not None:  # as the CLI: kill -USR1 prints the worker's stacks
+        import faulthandler
+
+        try:
+            faulthandler.register(usr1, all_threads=True, chain=False)
+        except (RuntimeError, ValueError, OSError):
+            pass
     if no_occt:
         occt_disabled().__enter__()
 
