@@ -169,11 +169,18 @@ def test_ctrl_c_is_one_line_exit_130_and_no_report(tmp_path: Path,
     assert not fresh.exists()
 
 
-@pytest.mark.xfail(raises=subprocess.TimeoutExpired, strict=False, reason=(
-    "open: in three fresh-clone CI runs (cold caches, pytest -n 2) the battery did not exit"
-    " within 60 s of SIGINT; never reproduced alone, beside test_fuzz, or with emptied numba"
-    " caches. Only this timeout is tolerated: a wrong exit code, a traceback, a report left"
-    " behind or a surviving worker still fail the test"))
+def _as_started_from_a_shell() -> None:
+    """In the child before exec: SIGINT default and unblocked, as a shell starts a command.
+
+    The pytest process may not be in that state (the diagnosis of the open timeout in
+    the fresh-clone CI of 1216e25: 60 s after SIGINT the battery's main thread was
+    still waiting for results, the interrupt never raised), and a child inherits an
+    ignored disposition and a blocked mask across exec.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
 def _diagnose(proc: subprocess.Popen[str], parent, path: Path) -> None:  # type: ignore[no-untyped-def]
     """For the open timeout: the process tree with each state, and every process's Python
     stacks (SIGUSR1: the CLI and its workers dump them), written to ``path``."""
@@ -200,6 +207,13 @@ def _diagnose(proc: subprocess.Popen[str], parent, path: Path) -> None:  # type:
     print(f"diagnosis of the Ctrl-C timeout: {path}", file=sys.stderr)
 
 
+@pytest.mark.xfail(raises=subprocess.TimeoutExpired, strict=False, reason=(
+    "open: in four fresh-clone CI runs (pytest -n 2, full suite) the battery did not exit"
+    " within 60 s of SIGINT; the diagnosis (tmp_path/diagnosis.txt) showed the interrupt"
+    " never raised in the battery (main thread still waiting for results), so the child is"
+    " now started as a shell would (SIGINT default, unblocked). Only this timeout is"
+    " tolerated: a wrong exit code, a traceback, a report left behind or a surviving worker"
+    " still fail the test"))
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
 def test_ctrl_c_with_worker_processes(tmp_path: Path) -> None:
     """SIGINT to the whole process group, as a terminal's Ctrl-C: one line, exit 130, no
@@ -211,7 +225,7 @@ def test_ctrl_c_with_worker_processes(tmp_path: Path) -> None:
         [sys.executable, "-m", "splinecad.cli", "validate", "--cases", "30", "--jobs", "2",
          "--no-pictures", "--report", str(report)],
         cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        start_new_session=True)
+        start_new_session=True, preexec_fn=_as_started_from_a_shell)
     parent = psutil.Process(proc.pid)
     deadline = time.monotonic() + 120
     workers: list = []  # type: ignore[type-arg]

@@ -171,7 +171,7 @@ def run_battery(categories: list[str], cases_per_category: int, seed: int, *, jo
             try:
                 # small chunks: the progress line moves case by case, not 40 at a time
                 chunk = max(1, min(4, len(tasks) // (8 * jobs)))
-                for r in pool.imap(_worker, tasks, chunksize=chunk):
+                for r in _responsive(pool.imap(_worker, tasks, chunksize=chunk), len(tasks)):
                     results.append(r)
                     bar.update(1)
                 pool.close()
@@ -182,6 +182,33 @@ def run_battery(categories: list[str], cases_per_category: int, seed: int, *, jo
     finally:
         bar.close()
     return results
+
+
+#: How often the main thread wakes while it waits for the next result.
+_POLL = 0.25
+
+
+def _responsive(results: Any, count: int) -> Iterator[Any]:
+    """The ``count`` results of a pool's ``imap`` iterator, waited for in short slices.
+
+    A blocking wait would not see Ctrl-C: a SIGINT the kernel delivers to one of
+    the pool's threads (any thread may take a process-directed signal) sets
+    Python's flag, but the main thread, blocked on a lock, runs no bytecode to
+    raise it until the next result arrives -- a minute and more when a chunk of
+    cases runs long (the open timeout of the Ctrl-C test: 60 s after SIGINT the
+    battery was still waiting there; reproduced by sending SIGINT to another
+    thread: 8.1 s, the task's length, against 1.0 s with this).
+    """
+    import multiprocessing as mp
+
+    for _ in range(count):
+        while True:
+            try:
+                item = results.next(timeout=_POLL)
+            except mp.TimeoutError:
+                continue
+            break
+        yield item
 
 
 def _stop_pool(pool: Any, grace: float = 10.0) -> None:
