@@ -208,10 +208,10 @@ def _diagnose(proc: subprocess.Popen[str], parent, path: Path) -> None:  # type:
 
 
 @pytest.mark.xfail(raises=subprocess.TimeoutExpired, strict=False, reason=(
-    "open: in four fresh-clone CI runs (pytest -n 2, full suite) the battery did not exit"
-    " within 60 s of SIGINT; the diagnosis (tmp_path/diagnosis.txt) showed the interrupt"
-    " never raised in the battery (main thread still waiting for results), so the child is"
-    " now started as a shell would (SIGINT default, unblocked). Only this timeout is"
+    "the battery missed a SIGINT taken by one of its pool's threads while the main thread"
+    " waited for a long case (four fresh-clone CI runs, diagnosed from tmp_path/"
+    "diagnosis.txt); fixed by the sliced wait (runner._responsive, test_runner_interrupt.py)"
+    " and kept tolerated until fresh-clone CI runs confirm it. Only this timeout is"
     " tolerated: a wrong exit code, a traceback, a report left behind or a surviving worker"
     " still fail the test"))
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
