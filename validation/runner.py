@@ -97,6 +97,11 @@ def _worker(args: tuple[str, int, list[str] | None]) -> CaseOutcome:
     return run_case(*args)
 
 
+def _worker_batch(batch: list[tuple[str, int, list[str] | None]]) -> list[CaseOutcome]:
+    """A few cases in one task (what imap's chunksize did: fewer round trips)."""
+    return [run_case(*args) for args in batch]
+
+
 @contextlib.contextmanager
 def occt_disabled() -> Iterator[None]:
     """Run the checks as if OCP were not installed (``splinecad validate --without-occt``):
@@ -171,9 +176,12 @@ def run_battery(categories: list[str], cases_per_category: int, seed: int, *, jo
             try:
                 # small chunks: the progress line moves case by case, not 40 at a time
                 chunk = max(1, min(4, len(tasks) // (8 * jobs)))
-                for r in _responsive(pool.imap(_worker, tasks, chunksize=chunk), len(tasks)):
-                    results.append(r)
-                    bar.update(1)
+                # (as batches of chunk cases with imap's chunksize 1: only then is its
+                # iterator one whose next() takes a timeout, see _responsive)
+                batches = [tasks[i: i + chunk] for i in range(0, len(tasks), chunk)]
+                for batch in _responsive(pool.imap(_worker_batch, batches), len(batches)):
+                    results.extend(batch)
+                    bar.update(len(batch))
                 pool.close()
                 pool.join()
             except BaseException:
@@ -189,7 +197,8 @@ _POLL = 0.25
 
 
 def _responsive(results: Any, count: int) -> Iterator[Any]:
-    """The ``count`` results of a pool's ``imap`` iterator, waited for in short slices.
+    """The ``count`` results of a pool's ``imap`` iterator (chunksize 1, whose ``next``
+    takes a timeout), waited for in short slices.
 
     A blocking wait would not see Ctrl-C: a SIGINT the kernel delivers to one of
     the pool's threads (any thread may take a process-directed signal) sets
